@@ -2,7 +2,7 @@
 # The library holds everything but main(), so unit tests drive config, session state and the
 # store without sockets.
 find_package(Boost 1.81 REQUIRED CONFIG)
-# The web viewer's files, embedded at build time (pdr::web_assets; served once REST is in).
+# The web viewer's files, embedded at build time (pdr::web_assets, served at /).
 add_subdirectory(web)
 
 # docs/openapi.json is embedded at build time (served at /v1/openapi.json); editing it re-runs
@@ -27,6 +27,7 @@ add_library(pdr_server
   src/rest_sessions.cpp
   src/rest_tokens.cpp
   src/rest_trajectory.cpp
+  src/sensor_logger_push.cpp
   src/server.cpp
   src/session.cpp
   src/session_registry.cpp
@@ -38,12 +39,13 @@ add_library(pdr_server
   src/time_text.cpp
   src/token_command.cpp
   src/trajectory_formats.cpp
+  src/upload_body.cpp
   src/ws_connection.cpp
 )
 add_library(pdr::server ALIAS pdr_server)
 target_include_directories(pdr_server PUBLIC include PRIVATE src)
 target_link_libraries(pdr_server PUBLIC pdr::core pdr::proto pdr::storage
-                      PRIVATE Boost::headers Threads::Threads nlohmann_json::nlohmann_json)
+                      PRIVATE Boost::headers Threads::Threads nlohmann_json::nlohmann_json pdr::web_assets)
 # Beast and Asio are compiled once, in src/beast_impl.cpp. The definitions are PRIVATE: no
 # public header of pdr::server includes Boost, so users need neither.
 target_compile_definitions(pdr_server PRIVATE

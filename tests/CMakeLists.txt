@@ -1,3 +1,5 @@
+add_subdirectory(support)
+
 # Unit tests: every tests/unit/*.cpp joins one GoogleTest binary, discovered by ctest.
 file(GLOB unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(pdr_unit_tests ${unit_sources})
@@ -27,14 +29,16 @@ endif()
 if(TARGET pdr::web_assets)
   target_link_libraries(pdr_unit_tests PRIVATE pdr::web_assets)
 endif()
-# zlib: the Sensor Logger zip tests write deflate archives.
-find_package(ZLIB REQUIRED)
-target_link_libraries(pdr_unit_tests PRIVATE ZLIB::ZLIB)
+target_link_libraries(pdr_unit_tests PRIVATE pdr_test_support)
 include(GoogleTest)
 gtest_discover_tests(pdr_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)
   add_subdirectory(integration)
+endif()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/browser/CMakeLists.txt)
+  add_subdirectory(browser)
 endif()
 
 if(PDR_BUILD_BENCHMARKS)

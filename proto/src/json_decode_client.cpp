@@ -132,6 +132,13 @@ std::optional<Error> read_estimator_options(const Json& object, Hello& hello) {
     }
     hello.output_rate_hz = rate.value();
   }
+  if (find(object, "step_scale") != nullptr) {
+    Result<double> scale = read_double(object, "step_scale");
+    if (!scale || scale.value() < kMinStepScale || scale.value() > kMaxStepScale) {
+      return hello_error("step_scale must be a number in 0.3 .. 3 (1: the model's step length)");
+    }
+    hello.step_scale = scale.value();
+  }
   return std::nullopt;
 }
 

@@ -162,6 +162,10 @@ std::string encode_hello(const Hello& hello) {
     put_key(out, "output_rate_hz");
     put_double(out, *hello.output_rate_hz);
   }
+  if (hello.step_scale) {
+    put_key(out, "step_scale");
+    put_double(out, *hello.step_scale);
+  }
   if (hello.encoding) put_string_field(out, "encoding", to_string(*hello.encoding));
   if (hello.session_id) put_string_field(out, "session_id", *hello.session_id);
   out += '}';

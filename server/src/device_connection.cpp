@@ -10,10 +10,6 @@ namespace pdr::server {
 
 namespace {
 
-std::uint64_t next_epoch() {
-  static std::atomic<std::uint64_t> counter{0};
-  return counter.fetch_add(1, std::memory_order_relaxed) + 1;  // 0 means "none"
-}
 
 
 // Codes a refused first message keeps; any other decode error of it is reported as bad_hello.
@@ -130,10 +126,6 @@ void DeviceConnection::handle_hello(const proto::Hello& hello) {
     send_fatal(proto::ErrorCode::storage_unavailable, "the database does not accept writes (" + refusal + ")");
     return;
   }
-  if (hello.placement != proto::Placement::foot) {
-    send_fatal(proto::ErrorCode::unsupported_placement, "only placement \"foot\" is supported for now");
-    return;
-  }
   if (context().stopping) {
     close(proto::close_code::going_away, "server shutdown");
     return;
@@ -159,7 +151,7 @@ void DeviceConnection::handle_hello(const proto::Hello& hello) {
 void DeviceConnection::attach_to(std::shared_ptr<Session> session, bool resumed) {
   session_ = std::move(session);
   state_ = State::attaching;
-  epoch_ = next_epoch();
+  epoch_ = next_connection_epoch();
   session_->attach(std::static_pointer_cast<DeviceLink>(self()), epoch_, resumed);
 }
 

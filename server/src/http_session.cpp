@@ -9,6 +9,7 @@
 #include "pdr/proto/json_codec.h"
 #include "pdr/server/http_target.h"
 #include "session_registry.h"
+#include "web_assets.h"
 
 namespace pdr::server {
 
@@ -72,10 +73,11 @@ void HttpSession::do_read() {
 void HttpSession::on_header(error_code ec, std::size_t bytes) {
   if (ec) return on_read(ec, bytes);
   const auto& header = parser_->get();
-  if (parse_target(header.target()).path != "/v1/recordings") {
+  const std::string path = parse_target(header.target()).path;
+  if (path != "/v1/recordings" && path != "/v1/sensor-logger") {
     if (parser_->content_length().value_or(0) > kBodyLimitBytes) {
       Response response = json_error(http::status::payload_too_large, "too_large",
-                                     "request bodies are limited to 1 MiB (uploads: --max-upload-bytes)",
+                                     "request bodies are limited to 1 MiB (uploads and pushes: --max-upload-bytes)",
                                      Request(header.method(), header.target(), header.version()));
       response.keep_alive(false);
       response.prepare_payload();
@@ -149,8 +151,10 @@ HttpSession::Response HttpSession::json_error(http::status status, std::string_v
 
 void HttpSession::route(Request&& request) {
   const Target target = parse_target(request.target());
+  const web::Asset* asset = web::find_asset(target.path);
   const bool known_path = target.path == "/healthz" || target.path == "/metrics" ||
-                          target.path == "/v1/stream" || live_session_id(target.path).has_value();
+                          target.path == "/v1/stream" || live_session_id(target.path).has_value() ||
+                          asset != nullptr;
   Response response;
   if (!known_path) {
     response = json_error(http::status::not_found, "not_found", "no such path", request);
@@ -164,6 +168,14 @@ void HttpSession::route(Request&& request) {
                       "\",\"protocol\":1,\"sessions\":" + std::to_string(context_.registry.size()) +
                       ",\"connections\":" + std::to_string(context_.connections.size()) +
                       ",\"uptime_s\":" + number_text(context_.metrics.uptime_s()) + "}";
+  } else if (asset != nullptr) {
+    // The viewer: static bytes built into the binary. The token stays in the page (query or
+    // local storage), so the files themselves need none and may be cached briefly.
+    response = Response{http::status::ok, request.version()};
+    response.set(http::field::content_type, asset->content_type);
+    response.set(http::field::cache_control, "no-cache");
+    response.set("X-Content-Type-Options", "nosniff");
+    response.body() = std::string(asset->body);
   } else if (target.path == "/metrics") {
     response = Response{http::status::ok, request.version()};
     response.set(http::field::content_type, "text/plain; version=0.0.4");

@@ -37,6 +37,7 @@ using error_code = boost::system::error_code;
 using Strand = asio::strand<asio::io_context::executor_type>;
 
 class SessionRegistry;
+class PushRegistry;
 
 inline std::chrono::milliseconds to_duration(double seconds) {
   return std::chrono::milliseconds(static_cast<std::int64_t>(seconds * 1000.0));
@@ -95,6 +96,7 @@ struct ServerContext {
   asio::thread_pool& blocking_pool;  ///< database reads, REST handlers, session restores
   std::atomic<bool> stopping{false};
   std::atomic<std::int64_t> storage_queue_peak{0};  ///< records, sampled once a second
+  PushRegistry* pushes = nullptr;  ///< Sensor Logger push feeds (set by the server)
 };
 
 }  // namespace pdr::server

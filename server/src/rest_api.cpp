@@ -10,6 +10,7 @@
 #include "pdr/server/http_target.h"
 #include "pdr/server/time_text.h"
 #include "session.h"
+#include "sensor_logger_push.h"
 #include "session_registry.h"
 
 namespace pdr::server {
@@ -225,10 +226,13 @@ RestResponse RestApi::route(const RestRequest& request) const {
   const std::vector<std::string> segments = split_path(std::string_view(request.path).substr(4));
   const bool known = !segments.empty() && ((segments[0] == "sessions" && segments.size() <= 4) ||
                      (segments[0] == "recordings" && segments.size() == 1) ||
+                     (segments[0] == "sensor-logger" && segments.size() == 1) ||
                      (segments[0] == "tokens" && segments.size() <= 2));
   if (!known) throw ApiError(404, "not_found", "no such path: " + request.path);
 
-  const std::optional<std::string> token = bearer_token(request.authorization);
+  std::optional<std::string> token = bearer_token(request.authorization);
+  // Sensor Logger's push settings take a URL and little else: its token may ride in the query.
+  if (!token && segments[0] == "sensor-logger") token = query_value(request.query, "token");
   std::optional<Principal> principal;
   if (token) principal = context_.auth.authenticate(*token);
   else if (context_.auth.open_mode()) principal = context_.auth.authenticate("");
@@ -251,6 +255,11 @@ RestResponse RestApi::route(const RestRequest& request) const {
     only({"DELETE"});
     check_id(segments[1], "token");
     return revoke_token(call, segments[1]);
+  }
+  if (segments[0] == "sensor-logger") {
+    only({"POST"});
+    require_scope(p, p.ingest, "ingest or admin");
+    return post_sensor_logger(call);
   }
   if (segments[0] == "recordings") {
     only({"POST"});

@@ -11,6 +11,7 @@
 #include "pdr/server/time_text.h"
 #include "rest_api.h"
 #include "session_registry.h"
+#include "upload_body.h"
 
 namespace pdr::server {
 
@@ -130,11 +131,8 @@ RestResponse post_reprocess(const RestCall& call, const std::string& id) {
     body.erase("make_current");
   }
   SessionParams params;
-  params.session_id = info.id;
-  params.device_id = info.device_id;
-  params.sample_rate_hz = info.sample_rate_hz;
   try {
-    apply_settings_json(params, info.settings_json);
+    params = stored_session_params(info);
     for (const char* key : {"accel_unit", "gyro_unit"}) {
       if (body.contains(key)) throw std::invalid_argument(std::string("settings: \"") + key + "\" cannot change (raw samples are stored in SI units)");
     }
@@ -176,9 +174,12 @@ RestResponse post_recording(const RestCall& call) {
   std::optional<double> rate_hz;
   std::optional<std::int64_t> started_unix_us;
   std::optional<storage::GeoAnchor> anchor;
+  std::string format;
+  std::optional<proto::Placement> placement;
   for (const auto& [key, value] :
        query_params(call.request.query, {"device_id", "sample_rate_hz", "mode", "calibration", "output_rate_hz",
-                                         "started_at", "lat", "lon", "alt", "heading"})) {
+                                         "started_at", "lat", "lon", "alt", "heading", "format", "placement",
+                                         "step_scale"})) {
     if (key == "device_id") {
       if (value.empty() || value.size() > proto::kMaxDeviceIdBytes) {
         throw ApiError(400, "bad_parameter", "\"device_id\" must be 1-128 bytes");
@@ -197,6 +198,13 @@ RestResponse post_recording(const RestCall& call) {
       params.settings.calibration.enabled = bool_param(key, value);
     } else if (key == "output_rate_hz") {
       params.output_rate_hz = number_param(key, value, 0, proto::kMaxOutputRateHz);
+    } else if (key == "format") {
+      format = value;
+    } else if (key == "placement") {
+      placement = proto::placement_from_string(value);
+      if (!placement) throw ApiError(400, "bad_parameter", "\"placement\" must be foot or handheld");
+    } else if (key == "step_scale") {
+      params.settings.handheld.length.device_scale = number_param(key, value, proto::kMinStepScale, proto::kMaxStepScale);
     } else if (key == "started_at") {
       started_unix_us = parse_time_us(value);
       if (!started_unix_us) throw ApiError(400, "bad_parameter", "\"started_at\" must be ISO-8601 or epoch seconds");
@@ -208,13 +216,9 @@ RestResponse post_recording(const RestCall& call) {
       if (key == "heading") anchor->heading_rad = number_param(key, value, -360, 360) * std::numbers::pi / 180.0;
     }
   }
-  proto::Recording recording;
-  try {
-    recording = proto::parse_recording_csv(call.request.body);
-  } catch (const proto::RecordingError& e) {
-    throw ApiError(400, "bad_recording", std::string("the body is not a recording CSV: ") + e.what());
-  }
-  const std::vector<ImuSample>& samples = recording.samples;
+  const UploadedRecording upload = parse_upload(call.request.body, format);
+  params.placement = placement.value_or(upload.placement);
+  const std::vector<ImuSample>& samples = upload.recording.samples;
   const double span_s = seconds_from_us(samples.back().t_us - samples.front().t_us);
   if (!rate_hz) {
     if (samples.size() < 2 || span_s <= 0.0) throw ApiError(400, "bad_recording", "cannot infer the sample rate: give sample_rate_hz");
@@ -222,11 +226,12 @@ RestResponse post_recording(const RestCall& call) {
   }
   params.sample_rate_hz = *rate_hz;
   params.session_id = new_session_id();
-  const std::int64_t started = started_unix_us.value_or(unix_now_us());
+  const std::int64_t started = started_unix_us.value_or(upload.start_epoch_us.value_or(unix_now_us()));
 
   storage::Store& db = *call.context.database;
   BlockingWriter writer(db);
-  storage::NewSession session{params.session_id, params.device_id, started, params.sample_rate_hz, "foot",
+  storage::NewSession session{params.session_id, params.device_id, started, params.sample_rate_hz,
+                              std::string(proto::to_string(params.placement)),
                               std::string(proto::mode_name(params.settings.mode)), settings_json(params), anchor};
   writer.write([&](storage::CommitCallback cb) { return db.create_session(session, std::move(cb)); });
   SessionState state(params);

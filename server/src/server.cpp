@@ -11,6 +11,7 @@
 #include "pdr/server/storage_session_store.h"
 #include "net.h"
 #include "session.h"
+#include "sensor_logger_push.h"
 #include "session_registry.h"
 
 namespace pdr::server {
@@ -68,7 +69,9 @@ struct Server::Impl {
                        : std::make_shared<InMemorySessionStore>()),
         auth(config, database.get()),
         blocking_pool(static_cast<std::size_t>(config.rest_threads)),
-        context{io, config, metrics, *store, registry, connections, auth, database.get(), blocking_pool} {}
+        context{io, config, metrics, *store, registry, connections, auth, database.get(), blocking_pool} {
+    context.pushes = &pushes;
+  }
   ~Impl() { blocking_pool.join(); }
 
   ServerConfig config;
@@ -81,6 +84,7 @@ struct Server::Impl {
   asio::io_context io;
   SessionRegistry registry;
   ServerContext context;
+  PushRegistry pushes{context};
   Strand control{asio::make_strand(io)};
   tcp::acceptor acceptor{control};
   asio::signal_set signals{control};
@@ -164,6 +168,7 @@ void Server::Impl::begin_stop() {
   signals.cancel(ignored);
   accept_retry_timer.cancel();
   retention_timer.cancel();
+  pushes.shutdown();
   for (const auto& session : registry.snapshot()) session->shutdown();
   connections.shutdown_all();
   stop_deadline = std::chrono::steady_clock::now() + to_duration(config.shutdown_grace_s);

@@ -8,6 +8,11 @@
 
 namespace pdr::server {
 
+std::uint64_t next_connection_epoch() {
+  static std::atomic<std::uint64_t> counter{0};
+  return counter.fetch_add(1, std::memory_order_relaxed) + 1;
+}
+
 namespace {
 
 proto::Limits wire_limits(const ServerConfig& config) {
@@ -348,6 +353,10 @@ void Session::finish_end() {
 // `close_code`, storage gets the summary, the registry forgets the id.
 void Session::terminate(std::uint16_t close_code, std::shared_ptr<const std::string> last_message,
                         bool ended_by_device, bool end_stored) {
+  // Forget the id before anyone hears of the end: a device told `ended` may start a new
+  // session at once (max_sessions), and REST must no longer call this one live.
+  const std::shared_ptr<Session> keep = shared_from_this();
+  context_.registry.remove(id_);
   phase_ = Phase::closed;
   linger_timer_.cancel();
   pending_close_.reset();  // the close below replaces it
@@ -369,7 +378,6 @@ void Session::terminate(std::uint16_t close_code, std::shared_ptr<const std::str
   if (!end_stored && (ended_by_device || !context_.stopping)) {
     context_.store.close_session(id_, state_.summary(ended_by_device));
   }
-  context_.registry.remove(id_);
 }
 
 void Session::do_detach(std::uint64_t epoch) {

@@ -47,6 +47,9 @@ class Subscriber {
   virtual void close_live(std::uint16_t code, std::shared_ptr<const std::string> last) = 0;
 };
 
+/// A fresh epoch for a device link (unique in the process; 0 means "none").
+std::uint64_t next_connection_epoch();
+
 class Session : public std::enable_shared_from_this<Session> {
  public:
   /// `restored`: the session exists in storage already (a resume after a restart).

@@ -15,16 +15,6 @@ constexpr auto kBusyRetry = std::chrono::milliseconds(5);
 
 proto::Error error(proto::ErrorCode code, std::string message) { return {code, std::move(message)}; }
 
-SessionParams stored_params(const storage::SessionInfo& info) {
-  SessionParams params;
-  params.session_id = info.id;
-  params.device_id = info.device_id;
-  params.sample_rate_hz = info.sample_rate_hz;
-  params.placement = proto::placement_from_string(info.placement).value_or(proto::Placement::foot);
-  apply_settings_json(params, info.settings_json);
-  return params;
-}
-
 // Queued writes on a pool thread: a full queue is waited out (this is not the ingest path).
 template <class Append>
 std::error_code append_waiting(Append append) {
@@ -48,7 +38,7 @@ std::variant<std::shared_ptr<Session>, proto::Error> rebuild(ServerContext& cont
   if (info->raw_purged_unix_us) {
     return error(proto::ErrorCode::unknown_session, "the session's raw samples were removed by retention");
   }
-  auto session = std::make_shared<Session>(context, stored_params(*info), info->started_unix_us / 1000, true);
+  auto session = std::make_shared<Session>(context, stored_session_params(*info), info->started_unix_us / 1000, true);
   std::int64_t from_seq = 0;
   for (;;) {
     std::vector<storage::SampleChunk> chunks = db.read_samples(info->id, from_seq, kReplayChunkSamples);

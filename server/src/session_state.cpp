@@ -14,6 +14,14 @@ std::string count_text(std::size_t count, std::string_view what) {
   return std::to_string(count) + (count == 1 ? " sample " : " samples ") + std::string(what);
 }
 
+// The estimator follows the session's placement, whichever path built the params (hello,
+// restore, reprocess, upload): placement is stored beside the settings, not inside them.
+EstimatorSettings estimator_settings(const SessionParams& params) {
+  EstimatorSettings settings = params.settings;
+  settings.placement = params.placement == proto::Placement::handheld ? Placement::handheld : Placement::foot;
+  return settings;
+}
+
 }  // namespace
 
 SessionParams session_params(const proto::Hello& hello, std::string session_id,
@@ -28,12 +36,13 @@ SessionParams session_params(const proto::Hello& hello, std::string session_id,
   params.settings.mode = hello.mode;  // as pdr-track's estimator_settings(): defaults otherwise
   params.settings.calibration.enabled = hello.calibration;
   params.output_rate_hz = hello.output_rate_hz.value_or(default_output_rate_hz);
+  if (hello.step_scale) params.settings.handheld.length.device_scale = *hello.step_scale;
   return params;
 }
 
 SessionState::SessionState(SessionParams params)
     : params_(std::move(params)),
-      estimator_(params_.settings),
+      estimator_(estimator_settings(params_)),
       calibration_status_(estimator_.calibration().status) {}
 
 SessionState::FrameOutput SessionState::apply(proto::SampleBatch&& batch) {

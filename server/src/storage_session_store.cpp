@@ -49,6 +49,7 @@ void StorageSessionStore::open_session(const SessionInfo& info) {
   session.estimator_mode = std::string(proto::mode_name(info.settings.mode));
   SessionParams params;
   params.settings = info.settings;
+  params.placement = info.placement;
   params.output_rate_hz = info.output_rate_hz;
   params.accel_unit = info.accel_unit;
   params.gyro_unit = info.gyro_unit;

@@ -18,11 +18,13 @@ const char* gyro_name(proto::GyroUnit unit) { return unit == proto::GyroUnit::de
 }  // namespace
 
 std::string settings_json(const SessionParams& params) {
-  const json j{{"mode", proto::mode_name(params.settings.mode)},
-               {"calibration", params.settings.calibration.enabled},
-               {"output_rate_hz", params.output_rate_hz},
-               {"accel_unit", accel_name(params.accel_unit)},
-               {"gyro_unit", gyro_name(params.gyro_unit)}};
+  json j{{"mode", proto::mode_name(params.settings.mode)},
+         {"calibration", params.settings.calibration.enabled},
+         {"output_rate_hz", params.output_rate_hz},
+         {"accel_unit", accel_name(params.accel_unit)},
+         {"gyro_unit", gyro_name(params.gyro_unit)}};
+  // Only where it does something: foot sessions keep the settings they always had.
+  if (params.placement == proto::Placement::handheld) j["step_scale"] = params.settings.handheld.length.device_scale;
   return j.dump();
 }
 
@@ -50,10 +52,26 @@ void apply_settings_json(SessionParams& params, std::string_view text) {
       if (value == "deg/s") params.gyro_unit = proto::GyroUnit::degps;
       else if (value == "rad/s") params.gyro_unit = proto::GyroUnit::radps;
       else bad(key, "must be \"rad/s\" or \"deg/s\"");
+    } else if (key == "step_scale") {
+      if (!value.is_number() || value.get<double>() < proto::kMinStepScale ||
+          value.get<double>() > proto::kMaxStepScale) {
+        bad(key, "must be a number in 0.3 .. 3 (1: the model's step length)");
+      }
+      params.settings.handheld.length.device_scale = value.get<double>();
     } else {
-      bad(key, "is not a setting (mode, calibration, output_rate_hz)");
+      bad(key, "is not a setting (mode, calibration, output_rate_hz, step_scale)");
     }
   }
+}
+
+SessionParams stored_session_params(const storage::SessionInfo& info) {
+  SessionParams params;
+  params.session_id = info.id;
+  params.device_id = info.device_id;
+  params.sample_rate_hz = info.sample_rate_hz;
+  params.placement = proto::placement_from_string(info.placement).value_or(proto::Placement::foot);
+  apply_settings_json(params, info.settings_json);
+  return params;
 }
 
 std::string calibration_json(const CalibrationResult& c) {

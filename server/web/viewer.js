@@ -61,11 +61,15 @@ function el(tag, attrs = {}, children = []) {
   return node;
 }
 
-function duration(startIso, endIso) {
-  const seconds = ((endIso ? Date.parse(endIso) : Date.now()) - Date.parse(startIso)) / 1000;
+function secondsText(seconds) {
   if (!isFinite(seconds)) return '';
   const m = Math.floor(seconds / 60);
   return (m ? m + ' min ' : '') + Math.round(seconds - 60 * m) + ' s';
+}
+
+// Wall-clock time the session was open (a replay at 4x is open a quarter of its recording).
+function duration(startIso, endIso) {
+  return secondsText(((endIso ? Date.parse(endIso) : Date.now()) - Date.parse(startIso)) / 1000);
 }
 
 function pathLength(poses) {
@@ -225,7 +229,12 @@ function draw() {
   if (state.session && state.session.anchor) drawNorth(panel, l, state.session.anchor.heading);
   svg.replaceChildren(panel);
   const info = document.getElementById('path-info');
-  if (info) info.textContent = poses.length + ' poses, ' + pathLength(poses).toFixed(1) + ' m drawn';
+  if (info) {
+    // Duration walked, from the poses' device times: it grows with a live session.
+    const walked_s = poses.length > 1 ? poses[poses.length - 1].t - poses[0].t : 0;
+    info.textContent = poses.length + ' poses over ' + secondsText(walked_s) + ', ' +
+                       pathLength(poses).toFixed(1) + ' m drawn';
+  }
 }
 
 function scheduleDraw() {
@@ -324,7 +333,7 @@ async function showSession(id) {
       el('div', { class: 'meta' }, [
         el('span', { text: 'device ' + session.device_id }),
         el('span', { text: 'start ' + session.started_at }),
-        el('span', { text: 'duration ' + duration(session.started_at, session.ended_at) }),
+        el('span', { text: 'open ' + duration(session.started_at, session.ended_at) }),
         el('span', { text: session.placement + ' / ' + session.estimator_mode }),
         el('span', { id: 'path-info' }),
       ]),

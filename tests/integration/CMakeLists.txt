@@ -15,11 +15,14 @@ if(TARGET pdr-server)
     loadgen_test.cpp
     http_client.cpp
     rest_support.cpp
+    trajectory_compare.cpp
+    phone_test.cpp
     rest_test.cpp
     durability_test.cpp)
 endif()
 add_executable(pdr_integration_tests ${integration_sources})
 target_include_directories(pdr_integration_tests PRIVATE ../support)
+target_link_libraries(pdr_integration_tests PRIVATE pdr_test_support)
 target_link_libraries(pdr_integration_tests PRIVATE
   pdr::wsclient pdr::proto pdr::core pdr::sim GTest::gtest_main Threads::Threads
   nlohmann_json::nlohmann_json)

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <unistd.h>
-#include <zlib.h>
 
 #include <algorithm>
 #include <cmath>
@@ -20,11 +19,13 @@
 #include "pdr/proto/zip_archive.h"
 #include "pdr/sim/handheld_walk.h"
 #include "pdr/track/track.h"
+#include "sensor_logger_files.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 namespace sl = pdr::proto::sensor_logger;
+using pdr::test::make_zip;
 using pdr::Vec3;
 using pdr::proto::ErrorCode;
 
@@ -389,60 +390,6 @@ TEST_F(SensorLoggerExport, DuplicatedRowsAreIgnored) {
 
 
 // ---- zip exports ---------------------------------------------------------------------------
-
-void put16(std::string& out, std::uint32_t v) {
-  out += static_cast<char>(v & 0xff);
-  out += static_cast<char>((v >> 8) & 0xff);
-}
-void put32(std::string& out, std::uint32_t v) {
-  put16(out, v & 0xffff);
-  put16(out, v >> 16);
-}
-
-std::string raw_deflate(const std::string& data) {
-  z_stream z{};
-  EXPECT_EQ(deflateInit2(&z, 6, Z_DEFLATED, -MAX_WBITS, 8, Z_DEFAULT_STRATEGY), Z_OK);
-  std::string out(deflateBound(&z, static_cast<uLong>(data.size())), '\0');
-  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data()));
-  z.avail_in = static_cast<uInt>(data.size());
-  z.next_out = reinterpret_cast<Bytef*>(out.data());
-  z.avail_out = static_cast<uInt>(out.size());
-  EXPECT_EQ(deflate(&z, Z_FINISH), Z_STREAM_END);
-  out.resize(out.size() - z.avail_out);
-  deflateEnd(&z);
-  return out;
-}
-
-// A zip as the app writes it: entries under the recording's folder, deflate (or stored).
-std::string make_zip(const std::map<std::string, std::string>& files, bool deflated) {
-  std::string zip;
-  std::string directory;
-  for (const auto& [name, data] : files) {
-    const std::string packed = deflated ? raw_deflate(data) : data;
-    const auto crc = static_cast<std::uint32_t>(
-        crc32(0L, reinterpret_cast<const Bytef*>(data.data()), static_cast<uInt>(data.size())));
-    const auto offset = static_cast<std::uint32_t>(zip.size());
-    const std::uint32_t method = deflated ? 8 : 0;
-    put32(zip, 0x04034b50); put16(zip, 20); put16(zip, 0); put16(zip, method); put32(zip, 0);
-    put32(zip, crc); put32(zip, static_cast<std::uint32_t>(packed.size()));
-    put32(zip, static_cast<std::uint32_t>(data.size()));
-    put16(zip, static_cast<std::uint32_t>(name.size())); put16(zip, 0);
-    zip += name + packed;
-    put32(directory, 0x02014b50); put16(directory, 20); put16(directory, 20); put16(directory, 0);
-    put16(directory, method); put32(directory, 0); put32(directory, crc);
-    put32(directory, static_cast<std::uint32_t>(packed.size()));
-    put32(directory, static_cast<std::uint32_t>(data.size()));
-    put16(directory, static_cast<std::uint32_t>(name.size())); put16(directory, 0); put16(directory, 0);
-    put16(directory, 0); put16(directory, 0); put32(directory, 0); put32(directory, offset);
-    directory += name;
-  }
-  const auto directory_offset = static_cast<std::uint32_t>(zip.size());
-  zip += directory;
-  put32(zip, 0x06054b50); put16(zip, 0); put16(zip, 0);
-  put16(zip, static_cast<std::uint32_t>(files.size())); put16(zip, static_cast<std::uint32_t>(files.size()));
-  put32(zip, static_cast<std::uint32_t>(directory.size())); put32(zip, directory_offset); put16(zip, 0);
-  return zip;
-}
 
 std::map<std::string, std::string> small_export() {
   std::string accel = "time,seconds_elapsed,z,y,x\n";

@@ -340,18 +340,29 @@ TEST(Hello, EachBadFieldHasItsCode) {
   EXPECT_EQ(client_error(hello_with(R"("encoding":"xml")")), ErrorCode::bad_hello);
   EXPECT_EQ(client_error(hello_with(R"("session_id":12)")), ErrorCode::bad_hello);
   EXPECT_EQ(client_error(hello_with(R"("session_id":"")")), ErrorCode::bad_hello);
+  EXPECT_EQ(client_error(hello_with(R"("step_scale":0)")), ErrorCode::bad_hello);
+  EXPECT_EQ(client_error(hello_with(R"("step_scale":3.5)")), ErrorCode::bad_hello);
+  EXPECT_EQ(client_error(hello_with(R"("step_scale":"1")")), ErrorCode::bad_hello);
 }
 
 TEST(Hello, UnknownFieldsAreIgnored) {
   EXPECT_TRUE(decode_client_text(hello_with(R"("future_field":{"x":[1,2]})"), {}).ok());
 }
 
-TEST(Hello, HandheldDecodesForTheServerToRefuse) {
+TEST(Hello, HandheldWithAStepScaleDecodesAndRoundTrips) {
   std::string text = kHello;
   text.replace(text.find("\"foot\""), 6, "\"handheld\"");
+  text.insert(text.size() - 1, R"(,"step_scale":1.08)");
   Result<ClientMessage> decoded = decode_client_text(text, {});
-  ASSERT_TRUE(decoded.ok());
-  EXPECT_EQ(std::get<Hello>(decoded.value()).placement, Placement::handheld);
+  ASSERT_TRUE(decoded.ok()) << decoded.error().message;
+  const Hello& hello = std::get<Hello>(decoded.value());
+  EXPECT_EQ(hello.placement, Placement::handheld);
+  ASSERT_TRUE(hello.step_scale.has_value());
+  EXPECT_EQ(*hello.step_scale, 1.08);
+  Result<ClientMessage> again = decode_client_text(encode_hello(hello), {});
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(std::get<Hello>(again.value()).step_scale, hello.step_scale);
+  EXPECT_FALSE(std::get<Hello>(decode_client_text(kHello, {}).value()).step_scale.has_value());
 }
 
 TEST(End, Decodes) {

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <limits>
 
+#include "pdr/proto/stream_messages.h"
 #include "pdr/replay/replay.h"
 
 namespace pdr::replay {
@@ -25,6 +26,8 @@ constexpr std::string_view kUsage =
     "                           --output, else the server's default)\n"
     "  --mode ekf|seed          estimator mode (default ekf)\n"
     "  --calibration on|off     stationary calibration (default on)\n"
+    "  --placement foot|handheld  foot-mounted IMU (default) or phone in the hand\n"
+    "  --step-scale K           handheld: per-user factor on every step length (default 1)\n"
     "  --sample-rate-hz HZ      nominal rate in the hello (default: measured from the file)\n"
     "  --max-in-flight N        unacknowledged frames at most (default 64)\n"
     "  --reconnect-s S          keep trying to resume for S seconds (default 30)\n"
@@ -38,7 +41,7 @@ bool takes_value(std::string_view name) {
   for (std::string_view known :
        {"--server", "--token", "--encoding", "--speed", "--batch", "--device", "--output",
         "--output-rate-hz", "--mode", "--calibration", "--sample-rate-hz", "--max-in-flight",
-        "--reconnect-s", "--drop-after"}) {
+        "--reconnect-s", "--drop-after", "--placement", "--step-scale"}) {
     if (name == known) return true;
   }
   return false;
@@ -108,6 +111,13 @@ void apply_estimate_option(ReplayOptions& options, std::string_view name, std::s
     options.calibration = value == "on";
   } else if (name == "--sample-rate-hz") {
     options.sample_rate_hz = parse_number(name, value, 1.0);
+  } else if (name == "--placement") {
+    if (value != "foot" && value != "handheld") bad_value(name, "foot or handheld", value);
+    options.placement = value == "foot" ? Placement::foot : Placement::handheld;
+  } else if (name == "--step-scale") {
+    const double scale = parse_number(name, value, proto::kMinStepScale);
+    if (scale > proto::kMaxStepScale) bad_value(name, "a number in 0.3 .. 3", value);
+    options.step_scale = scale;
   }
 }
 

@@ -125,6 +125,9 @@ inline constexpr double kStandardGravityMps2 = 9.80665;
 inline constexpr double kMinSampleRateHz = 1.0;
 inline constexpr double kMaxSampleRateHz = 10000.0;
 inline constexpr double kMaxOutputRateHz = 1000.0;
+/// A walker's steps against the model's: children to tall runners, not arbitrary numbers.
+inline constexpr double kMinStepScale = 0.3;
+inline constexpr double kMaxStepScale = 3.0;
 inline constexpr std::size_t kMaxDeviceIdBytes = 128;
 inline constexpr std::size_t kMaxTokenBytes = 256;
 inline constexpr std::size_t kMaxSessionIdBytes = 128;
@@ -143,6 +146,7 @@ struct Hello {
   Mode mode = Mode::ekf;
   bool calibration = true;
   std::optional<double> output_rate_hz;   ///< 0 = every sample; absent: the server's default
+  std::optional<double> step_scale;       ///< handheld: per-user factor on step lengths (1 = none)
   std::optional<Encoding> encoding;       ///< informational
   std::optional<std::string> session_id;  ///< resume
 };

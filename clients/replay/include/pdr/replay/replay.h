@@ -37,6 +37,8 @@ struct ReplayOptions {
   std::optional<double> output_rate_hz;
   Mode mode = Mode::ekf;                 ///< --mode ekf|seed (as pdr-track)
   bool calibration = true;               ///< --calibration on|off (as pdr-track)
+  Placement placement = Placement::foot;  ///< --placement foot|handheld (as pdr-track)
+  std::optional<double> step_scale;      ///< --step-scale K: handheld step-length factor
   std::optional<double> sample_rate_hz;  ///< --sample-rate-hz; absent: measured from the file
   std::uint32_t max_in_flight = 64;      ///< --max-in-flight N unacknowledged frames
   double reconnect_window_s = 30.0;      ///< --reconnect-s: keep resuming this long, s
