@@ -12,14 +12,11 @@ constexpr double kZeroVelocityGateSq = 1e4;
 // foot-flattening samples that really rotate; fused, they would roll the attitude back.
 constexpr double kZeroRateGateSq = 16.27;
 
-void symmetrise(Covariance& p) {
-  for (int col = 0; col < kStates; ++col) {
-    for (int row = col + 1; row < kStates; ++row) {
-      const double mean = 0.5 * (p(row, col) + p(col, row));
-      p(row, col) = mean;
-      p(col, row) = mean;
-    }
-  }
+// The one way P is kept exactly symmetric: the upper triangle is a copy of the lower one.
+// Rounding makes the two differ by an ulp or so after each in-place update; left alone, the
+// difference would grow and P would stop being a covariance.
+void mirror_lower_triangle(Covariance& p) {
+  p.triangularView<Eigen::StrictlyUpper>() = p.transpose().eval();
 }
 
 template <typename Block>
@@ -104,11 +101,7 @@ void ErrorStateEkf::propagate(const Eigen::Vector3d& gyro_raw_radps,
   add_noise(kGyroBias, s.gyro_bias_walk_radps2_sqrt_hz);
   add_noise(kAccelBias, s.accel_bias_walk_mps3_sqrt_hz);
   // The in-place row and column passes round differently.
-  symmetrise(p);
-}
-
-void ErrorStateEkf::add_velocity_uncertainty(double std_mps) {
-  p_.block<3, 3>(kVel.start, kVel.start).diagonal().array() += std_mps * std_mps;
+  mirror_lower_triangle(p);
 }
 
 UpdateResult ErrorStateEkf::update_zero_velocity(double noise_scale) {
@@ -139,7 +132,7 @@ UpdateResult ErrorStateEkf::fuse_block(StateBlock block, const Eigen::Vector3d& 
   // P -= K H P = (P H^T) S^-1 (P H^T)^T is symmetric: compute the lower triangle only (half
   // the work) and mirror it, so P stays exactly symmetric instead of drifting by rounding.
   p_.triangularView<Eigen::Lower>() -= k * p_ht.transpose();
-  p_.triangularView<Eigen::StrictlyUpper>() = p_.transpose().eval();
+  mirror_lower_triangle(p_);
   return result;
 }
 

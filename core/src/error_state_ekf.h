@@ -63,9 +63,6 @@ class ErrorStateEkf {
   void propagate(const Eigen::Vector3d& gyro_raw_radps, const Eigen::Vector3d& accel_raw_mps2,
                  double dt_s);
 
-  /// Adds uncorrelated velocity uncertainty (std, m/s per axis): a heel-strike impact changes
-  /// the velocity error suddenly, so that part of it says nothing about the position error.
-  void add_velocity_uncertainty(double std_mps);
   /// The foot is at rest: velocity is zero.
   UpdateResult update_zero_velocity(double noise_scale = 1.0);
   /// The foot is at rest: the raw rate is the gyro bias.

@@ -56,7 +56,6 @@ struct Estimator::Impl {
   double gravity_mps2 = 0.0;
   ImuSample previous;
   bool have_previous = false;
-  bool was_stance = true;  // tracking starts at rest
   EstimatorDiagnostics diagnostics;
 };
 
@@ -139,7 +138,6 @@ void Estimator::Impl::track(const ImuSample& sample, EstimatorOutput& out) {
   const bool stance = detector->update(accel, gyro - bias, gravity_mps2);
   diagnostics.detector_statistic = detector->statistic();
   if (stance) {
-    if (ekf && !was_stance) ekf->add_velocity_uncertainty(settings.ekf.heel_strike_velocity_std_mps);
     if (ekf) {
       // Samples near the detector's threshold are the stance's edges, where the foot may still
       // be rolling: trust their zero velocity less.
@@ -150,7 +148,6 @@ void Estimator::Impl::track(const ImuSample& sample, EstimatorOutput& out) {
       seed->reset_velocity();
     }
   }
-  was_stance = stance;
   out.pose = pose(sample.t_us, stance);
   out.step = steps.update(sample.t_us, stance, out.pose.p_nav_m);
 }

@@ -74,6 +74,9 @@ class PushFeed : public DeviceLink, public std::enable_shared_from_this<PushFeed
   // Samples in time order, to the session as frames of at most max_samples_per_frame.
   void submit(std::vector<ImuSample> samples) {
     if (samples.empty()) return;
+    // Storage keeps no magnetometer yet: the live estimator must not use one either, or a
+    // restart's rebuild and a reprocess would not give the live trajectory.
+    for (ImuSample& sample : samples) sample.has_mag = false;
     held_.insert(held_.end(), samples.begin(), samples.end());
     if (!session_ && !open_session()) return;  // held until a session can be opened
     const std::size_t per_frame = std::max<std::size_t>(1, context_.config.max_samples_per_frame);

@@ -58,7 +58,6 @@ struct EkfSettings {
   /// Variance x (1 + gain (T/threshold)^2): samples near the detector's threshold (the edges of
   /// a stance, when the foot still rolls) weigh less than the flat middle.
   double zupt_edge_variance_gain = 190.0;
-  double heel_strike_velocity_std_mps = 0.0;         ///< velocity uncertainty added at landing
   double zaru_rate_noise_radps = 0.0048;             ///< std of the zero-angular-rate measurement
   double initial_attitude_std_rad = 0.0091;          ///< roll/pitch uncertainty after calibration
   double initial_yaw_std_rad = 1e-4;                 ///< heading is defined by the start: tiny
