@@ -19,9 +19,10 @@ COPY clients clients
 COPY server server
 # docs/openapi.json is compiled into the server (served at /v1/openapi.json).
 COPY docs docs
-# The build tree lives in a cache mount: a rebuild after a source edit is incremental.
-RUN --mount=type=cache,target=/src/build,sharing=locked \
-    cmake --preset release -DPDR_BUILD_TESTS=OFF -DPDR_BUILD_BENCHMARKS=OFF \
+# A fresh build tree each time the sources change (the layer cache covers unchanged sources).
+# Not a persistent cache mount: ninja trusts mtimes, and a source edited while an earlier build
+# was compiling it can be older than that build's object, which then silently stays stale.
+RUN cmake --preset release -DPDR_BUILD_TESTS=OFF -DPDR_BUILD_BENCHMARKS=OFF \
  && cmake --build --preset release --target pdr-server pdr-replay pdr-track \
  && mkdir -p /out \
  && cp build/release/server/pdr-server build/release/clients/replay/pdr-replay \
