@@ -16,6 +16,10 @@ namespace http = beast::http;
 using tcp = asio::ip::tcp;
 
 constexpr std::uint64_t kBodyLimitBytes = 1ULL << 31;
+// Beast reads into the buffer's free capacity (at least 512 bytes, at most 64 KiB per read):
+// without a reserve a multi-megabyte body arrives in ~500-byte recv calls, and the benchmarks
+// would time the client's syscalls instead of the server.
+constexpr std::size_t kReadBufferBytes = 64 * 1024;
 
 struct HttpClient::Impl {
   explicit Impl(unsigned short p) : port(p) {}
@@ -31,6 +35,7 @@ struct HttpClient::Impl {
     stream->connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), port), ec);
     if (ec) stream.reset();
     buffer.clear();
+    buffer.reserve(kReadBufferBytes);
     return !ec;
   }
 };
