@@ -5,8 +5,13 @@
 //   pdr_rest_bench --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <iterator>
 #include <memory>
 #include <sstream>
 
@@ -67,10 +72,24 @@ Fixture& fixture() {
   return *f;
 }
 
+/// CPU seconds (user + system, all threads) the server process has used: the server's own cost
+/// per query, which wall time on a shared 2-core machine only bounds from above.
+double server_cpu_s(pid_t pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+  std::istringstream fields(text.substr(text.rfind(')') + 2));  // after "pid (comm) "
+  std::string field;
+  double ticks = 0.0;
+  for (int i = 3; i <= 15 && fields >> field; ++i)
+    if (i >= 14) ticks += std::stod(field);  // fields 14, 15: utime, stime
+  return ticks / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+
 void run_query(benchmark::State& state, const std::string& target) {
   Fixture& f = fixture();
   HttpClient client(f.port, f.token);
   std::size_t bytes = 0;
+  const double cpu_before_s = server_cpu_s(f.server->pid());
   for (auto _ : state) {
     const HttpResponse response = client.get(target);
     if (response.status != 200) {
@@ -80,6 +99,8 @@ void run_query(benchmark::State& state, const std::string& target) {
     bytes = response.body.size();
     benchmark::DoNotOptimize(response.body.data());
   }
+  const double server_ms = (server_cpu_s(f.server->pid()) - cpu_before_s) * 1e3;
+  state.counters["server_cpu_ms"] = server_ms / static_cast<double>(std::max<benchmark::IterationCount>(state.iterations(), 1));
   state.counters["body_bytes"] = static_cast<double>(bytes);
   state.counters["poses"] = static_cast<double>(f.poses);
 }
