@@ -3,6 +3,7 @@ add_library(pdr_proto
   src/recording_csv.cpp
   src/resample.cpp
   src/trajectory_csv.cpp
+  src/shortest_double.cpp
   src/stream_messages.cpp
   src/binary_frame.cpp
   src/json_encode.cpp

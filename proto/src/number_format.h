@@ -2,19 +2,20 @@
 // writers do no per-field allocation and every written double reads back bit for bit.
 #pragma once
 
-#include <charconv>
 #include <cstddef>
 #include <cstdint>
+
+#include "pdr/proto/shortest_double.h"
 
 namespace pdr::proto::detail {
 
 /// Enough for the longest shortest-form double ("-2.2250738585072014e-308") plus a separator.
-inline constexpr std::size_t kMaxNumberChars = 32;
+inline constexpr std::size_t kMaxNumberChars = kShortestDoubleChars;
 
 /// Writes `value` at `first` in the shortest form that reads back as the same double.
 /// Precondition: at least kMaxNumberChars bytes from `first`.
 inline char* put_number(char* first, double value) {
-  return std::to_chars(first, first + kMaxNumberChars, value).ptr;
+  return write_shortest(first, value);  // std::to_chars' text, faster
 }
 
 /// Device time in microseconds as seconds (t_us / 1e6, correctly rounded), shortest form.
