@@ -5,9 +5,11 @@
 #include <cmath>
 #include <numbers>
 #include <sstream>
+#include <string_view>
 
 #include "pdr/proto/json_codec.h"
 #include "pdr/proto/recording_csv.h"
+#include "pdr/proto/shortest_double.h"
 #include "pdr/server/time_text.h"
 
 namespace pdr::server {
@@ -24,13 +26,43 @@ void append_int(std::string& out, std::int64_t value) {
   out.append(buffer.data(), end);
 }
 
-void append_key_number(std::string& out, const char* key, double value) {
-  out += key;
-  append_number(out, value);
+// One pose object: keys, punctuation and the stance flag (88 chars), 13 numbers.
+constexpr std::size_t kMaxPoseJsonChars = 96 + 13 * proto::kShortestDoubleChars;
+using PoseJsonBuffer = std::array<char, kMaxPoseJsonChars>;
+
+/// `key` then the number, JSON null for NaN/inf.
+template <std::size_t N>
+char* put_key_number(char* p, const char (&key)[N], double value) {
+  for (std::size_t i = 0; i + 1 < N; ++i) *p++ = key[i];
+  if (!std::isfinite(value)) {
+    for (const char c : {'n', 'u', 'l', 'l'}) *p++ = c;
+    return p;
+  }
+  return proto::write_shortest(p, value);
 }
 
 double unix_seconds(const Pose& pose, std::int64_t offset_us) {
   return static_cast<double>(pose.t_us + offset_us) * 1e-6;
+}
+
+// Formats into a stack buffer and appends once: a string append per key and number cost as
+// much as the numbers.
+std::size_t format_pose_json(PoseJsonBuffer& buffer, const Pose& pose, std::optional<std::int64_t> clock_offset_us) {
+  char* p = put_key_number(buffer.data(), "{\"t\":", seconds_from_us(pose.t_us));
+  if (clock_offset_us) p = put_key_number(p, ",\"t_unix\":", unix_seconds(pose, *clock_offset_us));
+  p = put_key_number(p, ",\"x\":", pose.p_nav_m.x);
+  p = put_key_number(p, ",\"y\":", pose.p_nav_m.y);
+  p = put_key_number(p, ",\"z\":", pose.p_nav_m.z);
+  p = put_key_number(p, ",\"vx\":", pose.v_nav_mps.x);
+  p = put_key_number(p, ",\"vy\":", pose.v_nav_mps.y);
+  p = put_key_number(p, ",\"vz\":", pose.v_nav_mps.z);
+  p = put_key_number(p, ",\"qw\":", pose.q_nav_from_body.w);
+  p = put_key_number(p, ",\"qx\":", pose.q_nav_from_body.x);
+  p = put_key_number(p, ",\"qy\":", pose.q_nav_from_body.y);
+  p = put_key_number(p, ",\"qz\":", pose.q_nav_from_body.z);
+  const std::string_view stance = pose.stance ? ",\"stance\":true}" : ",\"stance\":false}";
+  for (const char c : stance) *p++ = c;
+  return static_cast<std::size_t>(p - buffer.data());
 }
 
 }  // namespace
@@ -40,9 +72,8 @@ void append_number(std::string& out, double value) {
     out += "null";
     return;
   }
-  std::array<char, 32> buffer{};
-  const auto end = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value).ptr;
-  out.append(buffer.data(), end);
+  std::array<char, proto::kShortestDoubleChars> buffer{};
+  out.append(buffer.data(), proto::write_shortest(buffer.data(), value));
 }
 
 GeoPoint to_geo(const storage::GeoAnchor& anchor, const Vec3& p) {
@@ -59,24 +90,13 @@ GeoPoint to_geo(const storage::GeoAnchor& anchor, const Vec3& p) {
 }
 
 void append_pose_json(std::string& out, const Pose& pose, std::optional<std::int64_t> clock_offset_us) {
-  append_key_number(out, "{\"t\":", seconds_from_us(pose.t_us));
-  if (clock_offset_us) append_key_number(out, ",\"t_unix\":", unix_seconds(pose, *clock_offset_us));
-  append_key_number(out, ",\"x\":", pose.p_nav_m.x);
-  append_key_number(out, ",\"y\":", pose.p_nav_m.y);
-  append_key_number(out, ",\"z\":", pose.p_nav_m.z);
-  append_key_number(out, ",\"vx\":", pose.v_nav_mps.x);
-  append_key_number(out, ",\"vy\":", pose.v_nav_mps.y);
-  append_key_number(out, ",\"vz\":", pose.v_nav_mps.z);
-  append_key_number(out, ",\"qw\":", pose.q_nav_from_body.w);
-  append_key_number(out, ",\"qx\":", pose.q_nav_from_body.x);
-  append_key_number(out, ",\"qy\":", pose.q_nav_from_body.y);
-  append_key_number(out, ",\"qz\":", pose.q_nav_from_body.z);
-  out += pose.stance ? ",\"stance\":true}" : ",\"stance\":false}";
+  PoseJsonBuffer buffer;
+  out.append(buffer.data(), format_pose_json(buffer, pose, clock_offset_us));
 }
 
 std::string trajectory_json(const TrajectoryDocument& doc) {
   std::string out;
-  out.reserve(200 + doc.poses.size() * 260);
+  out.reserve(200 + doc.poses.size() * 320);  // ~306 bytes a pose with t_unix: no regrowth
   out += "{\"session_id\":";
   proto::append_json_string(out, doc.session_id);
   out += ",\"revision\":";
@@ -86,9 +106,10 @@ std::string trajectory_json(const TrajectoryDocument& doc) {
   out += ",\"returned\":";
   append_int(out, static_cast<std::int64_t>(doc.poses.size()));
   out += ",\"poses\":[";
+  PoseJsonBuffer buffer;
   for (std::size_t i = 0; i < doc.poses.size(); ++i) {
     if (i > 0) out += ',';
-    append_pose_json(out, doc.poses[i], doc.clock_offset_us);
+    out.append(buffer.data(), format_pose_json(buffer, doc.poses[i], doc.clock_offset_us));
   }
   out += "]}";
   return out;
