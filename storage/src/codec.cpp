@@ -1,5 +1,6 @@
 #include "codec.h"
 
+#include <algorithm>
 #include <bit>
 #include <cstring>
 
@@ -169,8 +170,13 @@ void decode_samples(std::span<const std::byte> blob, std::vector<ImuSample>& out
 
 void decode_poses(std::span<const std::byte> blob, std::vector<Pose>& out) {
   const std::size_t count = record_count(blob, kPoseRecordBytes, "pose");
-  Reader in(blob.data() + 1);  // no exact reserve: see decode_samples
-  for (std::size_t i = 0; i < count; ++i) out.push_back(read_pose(in));
+  // Room for the chunk with geometric growth (an exact reserve per chunk would copy the
+  // whole trajectory every chunk), then decoded in place: no push_back bookkeeping per pose.
+  const std::size_t first = out.size();
+  if (out.capacity() < first + count) out.reserve(std::max(first + count, 2 * out.capacity()));
+  out.resize(first + count);
+  Reader in(blob.data() + 1);
+  for (std::size_t i = 0; i < count; ++i) out[first + i] = read_pose(in);
 }
 
 Pose decode_last_pose(std::span<const std::byte> blob) {

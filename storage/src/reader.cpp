@@ -11,6 +11,7 @@ namespace {
 
 constexpr std::int64_t kMaxInt64 = std::numeric_limits<std::int64_t>::max();
 constexpr std::int32_t kMaxPageSize = 1000;
+constexpr std::int64_t kReaderMmapBytes = std::int64_t{1} << 30;  // address space, not memory
 
 #define PDR_SESSION_COLUMNS                                                                  \
   "id, device_id, started_unix_us, ended_unix_us, status, sample_rate_hz, placement,"        \
@@ -125,6 +126,9 @@ ReadConnection::ReadConnection(const std::string& uri, int flags, std::int32_t b
               "SELECT id, scope, device_id, label, created_unix_us, revoked_unix_us"
               " FROM tokens ORDER BY created_unix_us, id") {
   db_.exec("PRAGMA busy_timeout = " + std::to_string(busy_timeout_ms));
+  // Trajectory reads walk megabytes of overflow pages: mapped, the checkpointed file is read
+  // without a pread per 4 KiB page (pages still in the WAL are read as before).
+  db_.exec("PRAGMA mmap_size = " + std::to_string(kReaderMmapBytes));
   // A reader must never write, whatever the open flags allowed.
   db_.exec("PRAGMA query_only = 1");
 }
