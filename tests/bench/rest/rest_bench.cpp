@@ -3,6 +3,7 @@
 // <= 50 ms and max_points=1000 <= 10 ms (medians). GET /healthz is the baseline: the cost of
 // one HTTP round trip through the same server, so the ratio shows what the query itself costs.
 //   pdr_rest_bench --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
+// It ends with each median as a ratio to /healthz's; server_cpu_ms is the server's CPU per query.
 #include <benchmark/benchmark.h>
 
 #include <unistd.h>
@@ -12,6 +13,7 @@
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <map>
 #include <memory>
 #include <sstream>
 
@@ -125,12 +127,44 @@ void BM_TrajectoryWindow10Min(benchmark::State& state) {
   run_query(state, target.str());
 }
 
-BENCHMARK(BM_Healthz)->Unit(benchmark::kMillisecond)->MinTime(1.0);
-BENCHMARK(BM_TrajectoryJson)->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_TrajectoryJsonMaxPoints1000)->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_TrajectoryCsv)->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_TrajectoryWindow10Min)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+// Real time decides the iteration count: the client mostly waits, and a CPU-time MinTime
+// would repeat a 30 ms query for minutes.
+BENCHMARK(BM_Healthz)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+BENCHMARK(BM_TrajectoryJson)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_TrajectoryJsonMaxPoints1000)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_TrajectoryCsv)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_TrajectoryWindow10Min)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+
+/// The console report, plus each benchmark's median wall time (its only time without
+/// repetitions) as a ratio to BM_Healthz's in the same process, printed at the end.
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    ConsoleReporter::ReportRuns(runs);
+    for (const Run& run : runs) {
+      const bool median = run.run_type == Run::RT_Aggregate && run.aggregate_name == "median";
+      if (median || run.run_type == Run::RT_Iteration) medians_[run.run_name.function_name] = run.GetAdjustedRealTime();
+    }
+  }
+  void Finalize() override {
+    ConsoleReporter::Finalize();
+    const auto baseline = medians_.find("BM_Healthz");
+    if (baseline == medians_.end() || baseline->second <= 0.0) return;
+    std::cout << "median wall time / BM_Healthz median (" << baseline->second << " ms):\n";
+    for (const auto& [name, ms] : medians_) std::cout << "  " << name << ": " << ms / baseline->second << "\n";
+  }
+
+ private:
+  std::map<std::string, double> medians_;  // ms (every benchmark here reports in ms)
+};
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  return 0;
+}
