@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "pdr/storage/sqlite_store.h"
+#include "temp_dir.h"
 
 namespace {
 
@@ -36,22 +37,9 @@ using namespace pdr;
 using namespace pdr::storage;
 using Clock = std::chrono::steady_clock;
 
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "pdr-storage-bench-XXXXXX").string();
-    if (!::mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed");
-    path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using pdr::test::TempDir;
+/// Databases go to $TMPDIR/pdr-storage-bench-XXXXXX, as storage_load.sh names its own.
+constexpr const char* kTempDirPrefix = "pdr-storage-bench";
 
 constexpr int kSamplesPerBatch = 10;
 
@@ -135,7 +123,7 @@ void BM_StorageIngestUnpaced(benchmark::State& state) {
   SqliteOptions options;
   options.max_chunk_samples = static_cast<std::int32_t>(state.range(1));
   options.max_chunk_poses = 10;
-  TempDir dir;
+  TempDir dir(kTempDirPrefix);
   auto store = open_sqlite_store(dir.path(), options);
   create_sessions(*store, sessions);
   std::vector<std::string> ids;
@@ -187,7 +175,7 @@ void BM_StorageIngestPaced(benchmark::State& state) {
   const int sessions = static_cast<int>(state.range(0));
   constexpr int kSeconds = 5;
   constexpr int kBatchesPerSecond = 10;  // 100 Hz in 10-sample batches
-  TempDir dir;
+  TempDir dir(kTempDirPrefix);
   auto store = open_sqlite_store(dir.path());
   create_sessions(*store, sessions);
   std::vector<std::string> ids;
@@ -255,7 +243,7 @@ struct TrajectoryFixture {
     }
     store->flush();
   }
-  TempDir dir;
+  TempDir dir{kTempDirPrefix};
   std::unique_ptr<SqliteStore> store;
 };
 
@@ -284,7 +272,7 @@ void BM_StorageSizePerSessionHour(benchmark::State& state) {
   constexpr std::int64_t kBatchesPerHour = 36'000;  // 360,000 samples at 100 Hz
   double megabytes = 0.0;
   for (auto _ : state) {
-    TempDir dir;
+    TempDir dir(kTempDirPrefix);
     fs::path file;
     {
       SqliteOptions options;

@@ -52,17 +52,6 @@ ExitStatus status_from_wait(int wait_status) {
 
 }  // namespace
 
-TempDir::TempDir() {
-  std::string pattern = (std::filesystem::temp_directory_path() / "pdr-it-XXXXXX").string();
-  if (!mkdtemp(pattern.data())) throw_errno("mkdtemp");
-  path_ = pattern;
-}
-
-TempDir::~TempDir() {
-  std::error_code ignored;
-  std::filesystem::remove_all(path_, ignored);
-}
-
 ChildProcess::ChildProcess(const std::string& exe, const std::vector<std::string>& args,
                            const std::map<std::string, std::string>& env_overrides) {
   std::array<int, 2> out_pipe{};

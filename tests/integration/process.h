@@ -14,22 +14,11 @@
 #include <thread>
 #include <vector>
 
+#include "temp_dir.h"  // TempDir: tests hold their server data dirs and files in one
+
 namespace pdr::test {
 
 using namespace std::chrono_literals;
-
-/// A fresh folder under the system temp dir, removed with everything in it at destruction.
-class TempDir {
- public:
-  TempDir();
-  ~TempDir();
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
 
 /// How a child ended: exit_code when it exited, signal when a signal killed it.
 struct ExitStatus {

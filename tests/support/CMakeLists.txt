@@ -1,6 +1,7 @@
-# pdr_test_support: fixtures shared by the unit and integration tests (Sensor Logger files,
-# zip archives). Header-only helpers (datasets.h) live here too.
+# pdr_test_support: fixtures shared by the unit and integration tests and the benchmarks
+# (Sensor Logger files, zip archives, temporary folders). Header-only helpers live here too
+# (datasets.h; store_fixtures.h, for targets that link pdr::storage themselves).
 find_package(ZLIB REQUIRED)
-add_library(pdr_test_support STATIC sensor_logger_files.cpp)
+add_library(pdr_test_support STATIC sensor_logger_files.cpp temp_dir.cpp)
 target_include_directories(pdr_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pdr_test_support PUBLIC pdr::core PRIVATE ZLIB::ZLIB)

@@ -18,29 +18,17 @@
 #include <vector>
 
 #include "pdr/storage/sqlite_store.h"
+#include "store_fixtures.h"
+#include "temp_dir.h"
 
 namespace pdr::storage {
 namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "pdr-storage-XXXXXX").string();
-    if (!::mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed");
-    path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::permissions(path_, fs::perms::owner_all, ignored);
-    fs::remove_all(path_, ignored);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using pdr::test::committed;
+using pdr::test::plain_session;
+using pdr::test::TempDir;
 
 std::vector<ImuSample> batch(std::int64_t seq, std::size_t samples = 10) {
   std::vector<ImuSample> out(samples);
@@ -49,26 +37,6 @@ std::vector<ImuSample> batch(std::int64_t seq, std::size_t samples = 10) {
     out[i].accel_mps2 = {std::sin(static_cast<double>(i)), 0.5, 9.81};
   }
   return out;
-}
-
-NewSession new_session(const std::string& id) {
-  NewSession s;
-  s.id = id;
-  s.device_id = "dev";
-  s.started_unix_us = 1'700'000'000'000'000;
-  s.sample_rate_hz = 100.0;
-  s.placement = "foot";
-  s.estimator_mode = "ekf";
-  return s;
-}
-
-template <typename Queue>
-std::error_code committed(Queue&& queue) {
-  std::promise<std::error_code> done;
-  auto result = done.get_future();
-  if (const std::error_code refused = queue([&](std::error_code ec) { done.set_value(ec); }))
-    return refused;
-  return result.get();
 }
 
 std::error_code append(Store& store, const std::string& id, std::int64_t seq, std::size_t samples = 10) {
@@ -86,7 +54,7 @@ SqliteOptions fast_options() {
 /// A store with session "s1" holding batches 1..3, closed again.
 void make_database(const fs::path& dir) {
   auto store = open_sqlite_store(dir, fast_options());
-  ASSERT_FALSE(committed([&](CommitCallback cb) { return store->create_session(new_session("s1"), cb); }));
+  ASSERT_FALSE(committed([&](CommitCallback cb) { return store->create_session(plain_session("s1"), cb); }));
   for (std::int64_t seq = 1; seq <= 3; ++seq) ASSERT_FALSE(append(*store, "s1", seq));
 }
 
@@ -149,7 +117,7 @@ TEST(StorageErrors, BadArgumentsAreRefusedBeforeQueueing) {
   EXPECT_EQ(store->append_samples("", 1, batch(1), {}), invalid);
   EXPECT_EQ(store->append_samples("s1", 1, {}, {}), invalid);
   EXPECT_EQ(store->append_samples("s1", -1, batch(1), {}), invalid);
-  NewSession no_rate = new_session("s1");
+  NewSession no_rate = plain_session("s1");
   no_rate.sample_rate_hz = 0.0;
   EXPECT_EQ(store->create_session(no_rate, {}), invalid);
   EXPECT_EQ(store->append_poses("s1", kLiveRevision, {}, {}), invalid);
@@ -168,7 +136,7 @@ TEST(StorageErrors, ReadOnlyOpenServesReadsAndRefusesWrites) {
   EXPECT_EQ(store->stats().write_error, "read_only");
   EXPECT_EQ(store->last_sequence("s1"), 3);
   EXPECT_EQ(store->append_samples("s1", 4, batch(4), {}), make_error_code(Errc::read_only));
-  EXPECT_EQ(store->create_session(new_session("s2"), {}), make_error_code(Errc::read_only));
+  EXPECT_EQ(store->create_session(plain_session("s2"), {}), make_error_code(Errc::read_only));
   expect_code(Errc::read_only, [&] { store->delete_session("s1"); });
   expect_code(Errc::read_only, [&] { store->create_token({}); });
   EXPECT_EQ(store->integrity_check(), "ok");
@@ -184,7 +152,7 @@ TEST(StorageErrors, ReadOnlyOpenOfAMissingFileIsNotFound) {
 TEST(StorageErrors, QueryOnlyAtRuntimeFailsWritesAsReadOnlyAndRecovers) {
   TempDir dir;
   auto store = open_sqlite_store(dir.path(), fast_options());
-  ASSERT_FALSE(committed([&](CommitCallback cb) { return store->create_session(new_session("s1"), cb); }));
+  ASSERT_FALSE(committed([&](CommitCallback cb) { return store->create_session(plain_session("s1"), cb); }));
   ASSERT_FALSE(append(*store, "s1", 1));
 
   // WHEN the file turns read-only under a running store (as a remount would)
@@ -210,8 +178,8 @@ TEST(StorageErrors, DiskFullRefusesWritesKeepsDataAndRecoversWhenSpaceReturns) {
   SqliteOptions options = fast_options();
   options.max_page_count = 200;  // 800 KiB: a quota that the test fills
   auto store = open_sqlite_store(dir.path(), options);
-  ASSERT_FALSE(committed([&](CommitCallback cb) { return store->create_session(new_session("filler"), cb); }));
-  ASSERT_FALSE(committed([&](CommitCallback cb) { return store->create_session(new_session("s1"), cb); }));
+  ASSERT_FALSE(committed([&](CommitCallback cb) { return store->create_session(plain_session("filler"), cb); }));
+  ASSERT_FALSE(committed([&](CommitCallback cb) { return store->create_session(plain_session("s1"), cb); }));
   for (std::int64_t seq = 1; seq <= 100; ++seq)
     ASSERT_FALSE(append(*store, "filler", seq, 50)) << "the quota filled too early, at " << seq;
 

@@ -14,28 +14,16 @@
 #include <vector>
 
 #include "pdr/storage/sqlite_store.h"
+#include "store_fixtures.h"
+#include "temp_dir.h"
 
 namespace pdr::storage {
 namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "pdr-storage-XXXXXX").string();
-    if (!::mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed");
-    path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using pdr::test::committed;
+using pdr::test::TempDir;
 
 SqliteOptions fast_options() {
   SqliteOptions options;
@@ -84,16 +72,6 @@ NewSession new_session(const std::string& id, const std::string& device = "foot-
   s.estimator_mode = "ekf";
   s.settings_json = R"({"mode":"ekf","calibration":true})";
   return s;
-}
-
-/// Queues `item` and waits for its callback.
-template <typename Queue>
-std::error_code committed(Queue&& queue) {
-  std::promise<std::error_code> done;
-  auto result = done.get_future();
-  const std::error_code refused = queue([&](std::error_code ec) { done.set_value(ec); });
-  if (refused) return refused;
-  return result.get();
 }
 
 std::error_code create(Store& store, NewSession session) {

@@ -19,28 +19,15 @@
 #include <vector>
 
 #include "pdr/storage/sqlite_store.h"
+#include "store_fixtures.h"
+#include "temp_dir.h"
 
 namespace pdr::storage {
 namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "pdr-storage-XXXXXX").string();
-    if (!::mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed");
-    path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using pdr::test::TempDir;
 
 ImuSample sample_at(std::int64_t i) {
   const double x = static_cast<double>(i);
@@ -57,23 +44,9 @@ std::vector<ImuSample> batch(std::int64_t seq) {
   return out;
 }
 
-NewSession new_session(const std::string& id) {
-  NewSession s;
-  s.id = id;
-  s.device_id = "dev";
-  s.started_unix_us = 1'700'000'000'000'000;
-  s.sample_rate_hz = 100.0;
-  s.placement = "foot";
-  s.estimator_mode = "ekf";
-  return s;
-}
-
 std::error_code create(Store& store, const std::string& id) {
-  std::promise<std::error_code> done;
-  auto result = done.get_future();
-  if (auto refused = store.create_session(new_session(id), [&](std::error_code ec) { done.set_value(ec); }))
-    return refused;
-  return result.get();
+  return pdr::test::committed(
+      [&](CommitCallback cb) { return store.create_session(pdr::test::plain_session(id), cb); });
 }
 
 /// Collects (session, seq, error) from callbacks, thread-safe.
