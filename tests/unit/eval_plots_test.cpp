@@ -7,13 +7,13 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <limits>
 #include <regex>
 #include <sstream>
 #include <string>
 
 #include "datasets.h"
 #include "pdr/eval/plots.h"
+#include "svg_reading.h"
 
 namespace {
 
@@ -26,36 +26,16 @@ std::string read_text(const fs::path& path) {
   return text.str();
 }
 
-// The points="..." of the polyline whose data-label is `label` (plain text search: std::regex
-// recurses per character and overflows the stack on a long points list).
-std::string points_of(const std::string& svg, const std::string& label) {
-  const std::size_t at = svg.find("data-label=\"" + label + "\"");
-  if (at == std::string::npos) return {};
-  const std::size_t start = svg.find(" points=\"", at);
-  if (start == std::string::npos) return {};
-  const std::size_t end = svg.find('"', start + 9);
-  return svg.substr(start + 9, end - start - 9);
-}
-
 // Horizontal span (diagonal of the extent) of the labelled polyline, metres, with the first
 // panel's scale.
 double drawn_span_m(const std::string& svg, const std::string& label) {
   std::smatch scale;
   EXPECT_TRUE(std::regex_search(svg, scale, std::regex(R"re(data-px-per-m="([^"]+)")re")));
-  const std::string points = points_of(svg, label);
+  const std::string points = pdr::test::polyline_points(svg, label);
   EXPECT_FALSE(points.empty()) << label;
   if (points.empty() || scale.empty()) return std::nan("");
-  double min_x = std::numeric_limits<double>::infinity(), max_x = -min_x;
-  double min_y = min_x, max_y = -min_x;
-  std::istringstream in(points);
-  std::string pair;
-  while (in >> pair) {
-    const double x = std::stod(pair.substr(0, pair.find(',')));
-    const double y = std::stod(pair.substr(pair.find(',') + 1));
-    min_x = std::min(min_x, x), max_x = std::max(max_x, x);
-    min_y = std::min(min_y, y), max_y = std::max(max_y, y);
-  }
-  return std::hypot(max_x - min_x, max_y - min_y) / std::stod(scale[1]);
+  const pdr::test::Extent px = pdr::test::points_extent_px(points);
+  return std::hypot(px.width(), px.height()) / std::stod(scale[1]);
 }
 
 class EvalPlots : public ::testing::Test {

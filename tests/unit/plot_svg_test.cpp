@@ -4,13 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
+#include <optional>
 #include <regex>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "pdr/plot/svg_plot.h"
+#include "svg_reading.h"
 
 namespace {
 
@@ -19,20 +19,7 @@ using pdr::plot::Panel;
 using pdr::plot::PointM;
 using pdr::plot::Series;
 
-struct Extent {
-  double min_x = std::numeric_limits<double>::infinity();
-  double max_x = -std::numeric_limits<double>::infinity();
-  double min_y = std::numeric_limits<double>::infinity();
-  double max_y = -std::numeric_limits<double>::infinity();
-  void add(double x, double y) {
-    min_x = std::min(min_x, x);
-    max_x = std::max(max_x, x);
-    min_y = std::min(min_y, y);
-    max_y = std::max(max_y, y);
-  }
-  double width() const { return max_x - min_x; }
-  double height() const { return max_y - min_y; }
-};
+using pdr::test::Extent;
 
 std::vector<std::string> all_matches(const std::string& text, const std::regex& pattern) {
   std::vector<std::string> found;
@@ -46,33 +33,16 @@ std::vector<std::string> all_matches(const std::string& text, const std::regex& 
 // Pixel extent of every polyline's points.
 std::vector<Extent> polyline_extents_px(const std::string& svg) {
   std::vector<Extent> extents;
-  std::vector<std::string> lists;
-  for (std::size_t at = svg.find("<polyline"); at != std::string::npos;
-       at = svg.find("<polyline", at + 1)) {
-    const std::size_t start = svg.find(" points=\"", at) + 9;
-    lists.push_back(svg.substr(start, svg.find('"', start) - start));
-  }
-  for (const std::string& points : lists) {
-    Extent e;
-    std::istringstream in(points);
-    std::string pair;
-    while (in >> pair) {
-      const std::size_t comma = pair.find(',');
-      e.add(std::stod(pair.substr(0, comma)), std::stod(pair.substr(comma + 1)));
-    }
-    extents.push_back(e);
-  }
+  for (const std::string& points : pdr::test::all_polyline_points(svg))
+    extents.push_back(pdr::test::points_extent_px(points));
   return extents;
 }
 
 // Pixels per metre as the scale bar shows it: its drawn length over its label in metres.
 double scale_bar_px_per_m(const std::string& svg) {
-  std::smatch m;
-  const std::regex bar(
-      R"re(class="scale-bar" data-length-m="([^"]+)" x1="([^"]+)" y1="[^"]+" x2="([^"]+)")re");
-  EXPECT_TRUE(std::regex_search(svg, m, bar)) << "no scale bar";
-  if (m.empty()) return std::nan("");
-  return (std::stod(m[3]) - std::stod(m[2])) / std::stod(m[1]);
+  const std::optional<double> px_per_m = pdr::test::scale_bar_px_per_m(svg);
+  EXPECT_TRUE(px_per_m) << "no scale bar";
+  return px_per_m.value_or(std::nan(""));
 }
 
 std::vector<PointM> l_shaped_walk() {

@@ -4,11 +4,10 @@
 
 #include <unistd.h>
 
-#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <limits>
+#include <optional>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -17,23 +16,13 @@
 #include "pdr/sim/cli.h"
 #include "pdr/sim/foot_walk.h"
 #include "pdr/track/track.h"
+#include "svg_reading.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Extent {
-  double min_x = std::numeric_limits<double>::infinity();
-  double max_x = -std::numeric_limits<double>::infinity();
-  double min_y = std::numeric_limits<double>::infinity();
-  double max_y = -std::numeric_limits<double>::infinity();
-  void add(double x, double y) {
-    min_x = std::min(min_x, x);
-    max_x = std::max(max_x, x);
-    min_y = std::min(min_y, y);
-    max_y = std::max(max_y, y);
-  }
-};
+using pdr::test::Extent;
 
 // x,y columns of pdr-track's trajectory CSV.
 Extent trajectory_extent_m(const std::string& csv) {
@@ -52,39 +41,21 @@ Extent trajectory_extent_m(const std::string& csv) {
   return e;
 }
 
-// The points="..." of the polyline whose data-label is `label` (plain text search: std::regex
-// recurses per character and overflows the stack on a long points list).
-std::string points_of(const std::string& svg, const std::string& label) {
-  const std::size_t at = svg.find("data-label=\"" + label + "\"");
-  if (at == std::string::npos) return {};
-  const std::size_t start = svg.find(" points=\"", at);
-  if (start == std::string::npos) return {};
-  const std::size_t end = svg.find('"', start + 9);
-  return svg.substr(start + 9, end - start - 9);
-}
-
 // The labelled polyline's extent, converted to metres with the panel's origin and the scale
 // bar's length (pixels per metre as drawn).
 Extent polyline_extent_m(const std::string& svg, const std::string& label) {
-  std::smatch bar;
-  EXPECT_TRUE(std::regex_search(
-      svg, bar,
-      std::regex(R"re(class="scale-bar" data-length-m="([^"]+)" x1="([^"]+)" y1="[^"]+" x2="([^"]+)")re")));
-  const double px_per_m = (std::stod(bar[3]) - std::stod(bar[2])) / std::stod(bar[1]);
+  const std::optional<double> scale = pdr::test::scale_bar_px_per_m(svg);
+  EXPECT_TRUE(scale);
+  const double px_per_m = scale.value_or(std::nan(""));
   std::smatch origin;
   EXPECT_TRUE(std::regex_search(svg, origin, std::regex(R"re(data-origin-px="([^ ]+) ([^"]+)")re")));
   const double ox = std::stod(origin[1]);
   const double oy = std::stod(origin[2]);
-  const std::string points = points_of(svg, label);
+  const std::string points = pdr::test::polyline_points(svg, label);
   EXPECT_FALSE(points.empty()) << "no polyline labelled " << label;
   Extent e;
-  std::istringstream in(points);
-  std::string pair;
-  while (in >> pair) {
-    const std::size_t comma = pair.find(',');
-    e.add((std::stod(pair.substr(0, comma)) - ox) / px_per_m,
-          (oy - std::stod(pair.substr(comma + 1))) / px_per_m);
-  }
+  for (const pdr::test::PointPx& p : pdr::test::parse_points(points))
+    e.add((p.x_px - ox) / px_per_m, (oy - p.y_px) / px_per_m);
   return e;
 }
 
