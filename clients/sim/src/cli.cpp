@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include "pdr/proto/recording_csv.h"
+#include "walk_output.h"
 
 namespace pdr::sim {
 namespace {
@@ -284,14 +285,23 @@ void write_foot_walk_csv(std::ostream& out, const FootWalk& walk) {
 }
 
 std::string summary_line(const FootWalk& walk, double rate_hz) {
-  const Vec3& end = walk.p_nav_m.back();
-  char line[256];
-  std::snprintf(line, sizeof line,
-                "pdr-sim: %zu samples, %.2f s at %g Hz, %u steps, path %.2f m, "
-                "truth end (%.3f, %.3f, %.3f) m",
-                walk.samples.size(), walk.duration_s, rate_hz, walk.step_count, walk.path_length_m,
-                end.x, end.y, end.z);
-  return line;
+  return walk_summary_line("", walk, rate_hz);
+}
+
+int write_walk_output(const std::string& output_path, std::ostream& out, std::ostream& err,
+                      const std::function<void(std::ostream&)>& write_csv,
+                      const std::string& summary) {
+  std::ofstream file;
+  if (!output_path.empty()) file.open(output_path);
+  std::ostream& sink = output_path.empty() ? out : file;
+  write_csv(sink);
+  sink.flush();
+  if (!sink) {
+    err << "pdr-sim: could not write " << (output_path.empty() ? "stdout" : output_path) << '\n';
+    return 1;
+  }
+  err << summary << '\n';
+  return 0;
 }
 
 int run_sim_cli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
@@ -309,18 +319,9 @@ int run_sim_cli(const std::vector<std::string>& args, std::ostream& out, std::os
     err << "pdr-sim: " << e.what() << " (see --help)\n";
     return 2;
   }
-  std::ofstream file;
-  if (!options.output_path.empty()) file.open(options.output_path);
-  std::ostream& sink = options.output_path.empty() ? out : file;
-  write_foot_walk_csv(sink, walk);
-  sink.flush();
-  if (!sink) {
-    err << "pdr-sim: could not write "
-        << (options.output_path.empty() ? "stdout" : options.output_path) << '\n';
-    return 1;
-  }
-  err << summary_line(walk, options.settings.rate_hz) << '\n';
-  return 0;
+  const auto write_csv = [&walk](std::ostream& sink) { write_foot_walk_csv(sink, walk); };
+  return write_walk_output(options.output_path, out, err, write_csv,
+                           summary_line(walk, options.settings.rate_hz));
 }
 
 }  // namespace pdr::sim

@@ -1,11 +1,10 @@
 // The --placement handheld branch of pdr-sim: simulate, write the CSV, print the summary.
-#include <cstdio>
-#include <fstream>
 #include <ostream>
 #include <stdexcept>
 
 #include "pdr/proto/recording_csv.h"
 #include "pdr/sim/cli.h"
+#include "walk_output.h"
 
 namespace pdr::sim {
 
@@ -21,14 +20,7 @@ void write_handheld_walk_csv(std::ostream& out, const HandheldWalk& walk) {
 }
 
 std::string handheld_summary_line(const HandheldWalk& walk, double rate_hz) {
-  const Vec3& end = walk.p_nav_m.back();
-  char line[256];
-  std::snprintf(line, sizeof line,
-                "pdr-sim: handheld, %zu samples, %.2f s at %g Hz, %u steps, path %.2f m, "
-                "truth end (%.3f, %.3f, %.3f) m",
-                walk.samples.size(), walk.duration_s, rate_hz, walk.step_count, walk.path_length_m,
-                end.x, end.y, end.z);
-  return line;
+  return walk_summary_line("handheld, ", walk, rate_hz);
 }
 
 int run_handheld_sim(const SimCliOptions& options, std::ostream& out, std::ostream& err) {
@@ -39,18 +31,9 @@ int run_handheld_sim(const SimCliOptions& options, std::ostream& out, std::ostre
     err << "pdr-sim: " << e.what() << " (see --help)\n";
     return 2;
   }
-  std::ofstream file;
-  if (!options.output_path.empty()) file.open(options.output_path);
-  std::ostream& sink = options.output_path.empty() ? out : file;
-  write_handheld_walk_csv(sink, walk);
-  sink.flush();
-  if (!sink) {
-    err << "pdr-sim: could not write "
-        << (options.output_path.empty() ? "stdout" : options.output_path) << '\n';
-    return 1;
-  }
-  err << handheld_summary_line(walk, options.handheld.rate_hz) << '\n';
-  return 0;
+  const auto write_csv = [&walk](std::ostream& sink) { write_handheld_walk_csv(sink, walk); };
+  return write_walk_output(options.output_path, out, err, write_csv,
+                           handheld_summary_line(walk, options.handheld.rate_hz));
 }
 
 }  // namespace pdr::sim
