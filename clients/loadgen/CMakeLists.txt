@@ -8,7 +8,7 @@ add_library(pdr_loadgen
 )
 add_library(pdr::loadgen ALIAS pdr_loadgen)
 target_include_directories(pdr_loadgen PUBLIC include PRIVATE src)
-target_link_libraries(pdr_loadgen PUBLIC pdr::core PRIVATE pdr::proto pdr::sim pdr::wsclient Threads::Threads)
+target_link_libraries(pdr_loadgen PUBLIC pdr::cli pdr::core PRIVATE pdr::proto pdr::sim pdr::wsclient Threads::Threads)
 
 add_executable(pdr-loadgen src/main.cpp)
 target_link_libraries(pdr-loadgen PRIVATE pdr::loadgen)

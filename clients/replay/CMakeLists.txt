@@ -7,7 +7,7 @@ add_library(pdr_replay
 )
 add_library(pdr::replay ALIAS pdr_replay)
 target_include_directories(pdr_replay PUBLIC include PRIVATE src)
-target_link_libraries(pdr_replay PUBLIC pdr::core pdr::proto PRIVATE pdr::wsclient)
+target_link_libraries(pdr_replay PUBLIC pdr::cli pdr::core pdr::proto PRIVATE pdr::wsclient)
 
 add_executable(pdr-replay src/main.cpp)
 target_link_libraries(pdr-replay PRIVATE pdr::replay)

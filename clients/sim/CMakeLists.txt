@@ -11,7 +11,7 @@ add_library(pdr_sim
 add_library(pdr::sim ALIAS pdr_sim)
 target_include_directories(pdr_sim PUBLIC include PRIVATE src)
 # pdr::core only for the plain types in its headers; Eigen stays private.
-target_link_libraries(pdr_sim PUBLIC pdr::core PRIVATE pdr::proto Eigen3::Eigen)
+target_link_libraries(pdr_sim PUBLIC pdr::core PRIVATE pdr::cli pdr::proto Eigen3::Eigen)
 
 add_executable(pdr-sim src/main.cpp)
 target_link_libraries(pdr-sim PRIVATE pdr::sim)

@@ -7,7 +7,7 @@ add_library(pdr_track
 )
 add_library(pdr::track ALIAS pdr_track)
 target_include_directories(pdr_track PUBLIC include)
-target_link_libraries(pdr_track PUBLIC pdr::core pdr::proto)
+target_link_libraries(pdr_track PUBLIC pdr::cli pdr::core pdr::proto)
 # --plot: the SVG writer, and eval's heading fit to lay the truth beside the estimate.
 target_link_libraries(pdr_track PRIVATE pdr::plot pdr::eval)
 

@@ -1,6 +1,7 @@
-#include <charconv>
-#include <cmath>
+#include <optional>
+#include <string>
 
+#include "pdr/cli/arguments.h"
 #include "pdr/loadgen/loadgen.h"
 
 namespace pdr::loadgen {
@@ -30,28 +31,13 @@ constexpr std::string_view kUsage =
     "\n"
     "Exit status: 0 all sessions clean, 1 errors or unacknowledged samples, 2 bad options.\n";
 
-[[noreturn]] void bad_value(std::string_view name, std::string_view expected,
-                            std::string_view value) {
-  throw UsageError(std::string(name) + ": expected " + std::string(expected) + ", got '" +
-                   std::string(value) + "'");
-}
-
-double parse_number(std::string_view name, std::string_view value, double min_value) {
-  double number = 0.0;
-  const char* last = value.data() + value.size();
-  const auto [ptr, ec] = std::from_chars(value.data(), last, number);
-  if (ec != std::errc{} || ptr != last || !std::isfinite(number) || number < min_value) {
-    bad_value(name, "a number >= " + std::to_string(min_value), value);
-  }
-  return number;
-}
+using cli::bad_value;
+using cli::parse_number;
 
 std::uint32_t parse_count(std::string_view name, std::string_view value) {
-  std::uint32_t count = 0;
-  const char* last = value.data() + value.size();
-  const auto [ptr, ec] = std::from_chars(value.data(), last, count);
-  if (ec != std::errc{} || ptr != last || count == 0) bad_value(name, "a positive integer", value);
-  return count;
+  const std::optional<std::uint32_t> count = cli::parse_uint32(value);
+  if (!count || *count == 0) bad_value(name, "a positive integer", value);
+  return *count;
 }
 
 // False when `name` is not an option that takes a value.

@@ -1,7 +1,7 @@
-#include <charconv>
-#include <cmath>
-#include <limits>
+#include <optional>
+#include <string>
 
+#include "pdr/cli/arguments.h"
 #include "pdr/proto/stream_messages.h"
 #include "pdr/replay/replay.h"
 
@@ -47,30 +47,15 @@ bool takes_value(std::string_view name) {
   return false;
 }
 
-[[noreturn]] void bad_value(std::string_view name, std::string_view expected,
-                            std::string_view value) {
-  throw UsageError(std::string(name) + ": expected " + std::string(expected) + ", got '" +
-                   std::string(value) + "'");
-}
-
-double parse_number(std::string_view name, std::string_view value, double min_value) {
-  double number = 0.0;
-  const char* last = value.data() + value.size();
-  const auto [ptr, ec] = std::from_chars(value.data(), last, number);
-  if (ec != std::errc{} || ptr != last || !std::isfinite(number) || number < min_value) {
-    bad_value(name, "a number >= " + std::to_string(min_value), value);
-  }
-  return number;
-}
+using cli::bad_value;
+using cli::parse_number;
 
 std::uint32_t parse_count(std::string_view name, std::string_view value, std::uint32_t min_value) {
-  std::uint32_t count = 0;
-  const char* last = value.data() + value.size();
-  const auto [ptr, ec] = std::from_chars(value.data(), last, count);
-  if (ec != std::errc{} || ptr != last || count < min_value) {
+  const std::optional<std::uint32_t> count = cli::parse_uint32(value);
+  if (!count || *count < min_value) {
     bad_value(name, "an integer >= " + std::to_string(min_value), value);
   }
-  return count;
+  return *count;
 }
 
 void apply_stream_option(ReplayOptions& options, std::string_view name, std::string_view value) {
@@ -121,13 +106,6 @@ void apply_estimate_option(ReplayOptions& options, std::string_view name, std::s
   }
 }
 
-void set_input(ReplayOptions& options, const std::string& path) {
-  if (!options.input_path.empty()) {
-    throw UsageError("expected one recording, got '" + options.input_path + "' and '" + path + "'");
-  }
-  options.input_path = path;
-}
-
 void check_complete(ReplayOptions& options, const char* env_token) {
   if (options.help) return;
   if (options.input_path.empty()) throw UsageError("missing FILE.csv");
@@ -139,30 +117,22 @@ void check_complete(ReplayOptions& options, const char* env_token) {
 
 ReplayOptions parse_replay_options(const std::vector<std::string>& args, const char* env_token) {
   ReplayOptions options;
-  bool only_files = false;  // after "--" everything is a file name
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string_view arg = args[i];
-    if (only_files || arg.size() < 2 || arg.front() != '-') {
-      set_input(options, args[i]);
-    } else if (arg == "--") {
-      only_files = true;
-    } else if (arg == "--help" || arg == "-h") {
-      options.help = true;
-    } else if (arg == "--quiet") {
-      options.quiet = true;
-    } else {
-      const std::size_t equals = arg.find('=');
-      const std::string_view name = arg.substr(0, equals);
-      if (!takes_value(name)) throw UsageError("unknown option '" + std::string(arg) + "'");
-      if (equals == std::string_view::npos && i + 1 >= args.size()) {
-        throw UsageError(std::string(name) + ": missing value");
-      }
-      const std::string_view value =
-          equals == std::string_view::npos ? std::string_view(args[++i]) : arg.substr(equals + 1);
-      apply_stream_option(options, name, value);
-      apply_estimate_option(options, name, value);
-    }
-  }
+  cli::ArgumentHandlers handlers;
+  handlers.takes_value = takes_value;
+  handlers.flag = [&options](std::string_view arg) {
+    if (arg == "--help" || arg == "-h") options.help = true;
+    else if (arg == "--quiet") options.quiet = true;
+    else return false;
+    return true;
+  };
+  handlers.option = [&options](std::string_view name, std::string_view value) {
+    apply_stream_option(options, name, value);
+    apply_estimate_option(options, name, value);
+  };
+  handlers.operand = [&options](const std::string& path) {
+    cli::set_recording_path(options.input_path, path);
+  };
+  cli::scan_arguments(args, handlers);
   check_complete(options, env_token);
   return options;
 }

@@ -7,11 +7,13 @@
 #include <fstream>
 #include <functional>
 #include <numbers>
+#include <optional>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
 #include <string_view>
 
+#include "pdr/cli/arguments.h"
 #include "pdr/proto/recording_csv.h"
 #include "walk_output.h"
 
@@ -30,13 +32,9 @@ struct OptionSpec {
 };
 
 double parse_number(const std::string& text) {
-  double value = 0.0;
-  const char* end = text.data() + text.size();
-  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
-  if (ec != std::errc() || ptr != end || !std::isfinite(value)) {
-    throw std::invalid_argument("not a number: '" + text + "'");
-  }
-  return value;
+  const std::optional<double> value = cli::parse_finite(text);
+  if (!value) throw std::invalid_argument("not a number: '" + text + "'");
+  return *value;
 }
 
 std::vector<double> parse_list(const std::string& text) {

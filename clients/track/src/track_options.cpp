@@ -1,6 +1,7 @@
-#include <charconv>
-#include <cmath>
+#include <optional>
+#include <string>
 
+#include "pdr/cli/arguments.h"
 #include "pdr/track/track.h"
 
 namespace pdr::track {
@@ -39,20 +40,12 @@ bool takes_value(std::string_view name) {
          name == "--plot";
 }
 
-[[noreturn]] void bad_value(std::string_view name, std::string_view expected,
-                            std::string_view value) {
-  throw UsageError(std::string(name) + ": expected " + std::string(expected) + ", got '" +
-                   std::string(value) + "'");
-}
+using cli::bad_value;
 
 double parse_positive(std::string_view name, std::string_view expected, std::string_view value) {
-  double number = 0.0;
-  const char* last = value.data() + value.size();
-  const auto [ptr, ec] = std::from_chars(value.data(), last, number);
-  if (ec != std::errc{} || ptr != last || !std::isfinite(number) || number <= 0.0) {
-    bad_value(name, expected, value);
-  }
-  return number;
+  const std::optional<double> number = cli::parse_finite(value);
+  if (!number || *number <= 0.0) bad_value(name, expected, value);
+  return *number;
 }
 
 void apply(TrackOptions& options, std::string_view name, std::string_view value) {
@@ -80,37 +73,24 @@ void apply(TrackOptions& options, std::string_view name, std::string_view value)
   }
 }
 
-void set_input(TrackOptions& options, const std::string& path) {
-  if (!options.input_path.empty()) {
-    throw UsageError("expected one recording, got '" + options.input_path + "' and '" + path + "'");
-  }
-  options.input_path = path;
-}
-
 }  // namespace
 
 TrackOptions parse_track_options(const std::vector<std::string>& args) {
   TrackOptions options;
-  bool only_files = false;  // after "--" everything is a file name
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string_view arg = args[i];
-    if (only_files || arg.size() < 2 || arg.front() != '-') {
-      set_input(options, args[i]);
-    } else if (arg == "--") {
-      only_files = true;
-    } else if (arg == "--help" || arg == "-h") {
-      options.help = true;
-    } else {
-      const std::size_t equals = arg.find('=');
-      const std::string_view name = arg.substr(0, equals);
-      if (!takes_value(name)) throw UsageError("unknown option '" + std::string(arg) + "'");
-      if (equals == std::string_view::npos && i + 1 >= args.size()) {
-        throw UsageError(std::string(name) + ": missing value");
-      }
-      apply(options, name, equals == std::string_view::npos ? std::string_view(args[++i])
-                                                            : arg.substr(equals + 1));
-    }
-  }
+  cli::ArgumentHandlers handlers;
+  handlers.takes_value = takes_value;
+  handlers.flag = [&options](std::string_view arg) {
+    if (arg != "--help" && arg != "-h") return false;
+    options.help = true;
+    return true;
+  };
+  handlers.option = [&options](std::string_view name, std::string_view value) {
+    apply(options, name, value);
+  };
+  handlers.operand = [&options](const std::string& path) {
+    cli::set_recording_path(options.input_path, path);
+  };
+  cli::scan_arguments(args, handlers);
   if (!options.help && options.input_path.empty()) throw UsageError("missing FILE.csv");
   return options;
 }

@@ -12,6 +12,8 @@
 #include <string_view>
 #include <vector>
 
+#include "pdr/cli/arguments.h"
+
 namespace pdr::loadgen {
 
 inline constexpr int kExitOk = 0;
@@ -37,10 +39,8 @@ struct LoadOptions {
   bool help = false;
 };
 
-class UsageError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+/// Bad command line: the message says which option and what was expected.
+using UsageError = cli::UsageError;
 
 LoadOptions parse_load_options(const std::vector<std::string>& args, const char* env_token);
 std::string_view usage();

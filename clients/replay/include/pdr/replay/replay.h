@@ -14,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "pdr/cli/arguments.h"
 #include "pdr/core/settings.h"
 
 namespace pdr::replay {
@@ -49,10 +50,7 @@ struct ReplayOptions {
 };
 
 /// Bad command line: the message says which option and what was expected.
-class UsageError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+using UsageError = cli::UsageError;
 
 /// Parses the arguments after the program name (`--opt VALUE` or `--opt=VALUE`).
 /// `env_token` is $PDR_TOKEN (or null), used when --token is absent.

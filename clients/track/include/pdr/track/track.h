@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "pdr/cli/arguments.h"
 #include "pdr/core/settings.h"
 
 namespace pdr::track {
@@ -37,10 +38,7 @@ struct TrackOptions {
 };
 
 /// Bad command line: the message says which option and what was expected.
-class UsageError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+using UsageError = cli::UsageError;
 
 /// Parses the arguments after the program name; `--opt VALUE` and `--opt=VALUE` both work.
 /// Throws UsageError on an unknown option, a bad value, or a missing/extra file argument.
