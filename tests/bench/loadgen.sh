@@ -19,46 +19,9 @@ binary_sessions=${BINARY_SESSIONS-"5000 10000"}
 json_sessions=${JSON_SESSIONS-2000}
 latency_sessions=${LATENCY_SESSIONS-2500}
 memory_sessions=${MEMORY_SESSIONS-2000}
-server_exe=$build_dir/server/pdr-server
-loadgen_exe=$build_dir/clients/loadgen/pdr-loadgen
-for exe in "$server_exe" "$loadgen_exe"; do
-  [[ -x $exe ]] || { echo "loadgen.sh: $exe not built (cmake --build $build_dir)" >&2; exit 2; }
-done
-ulimit -n "$(ulimit -Hn)"  # every connection is a file descriptor, on both sides
-
-work=$(mktemp -d /tmp/pdr-bench-XXXXXX)
-server_pid=
-stop_server() {
-  if [[ -n $server_pid ]] && kill -0 "$server_pid" 2>/dev/null; then
-    kill -TERM "$server_pid"
-    wait "$server_pid" || true
-  fi
-  server_pid=
-}
-trap 'stop_server; rm -rf "$work"' EXIT
-
-# Starts a fresh server on a free port; sets server_pid and port.
-start_server() {
-  rm -rf "$work/data" && mkdir -p "$work/data"
-  # shellcheck disable=SC2086  # SERVER_ARGS is a list of flags
-  "$server_exe" --listen 127.0.0.1:0 --data-dir "$work/data" --token bench \
-    --max-sessions 20000 ${SERVER_ARGS:-} >"$work/server.out" 2>"$work/server.err" &
-  server_pid=$!
-  for _ in $(seq 1 600); do
-    port=$(sed -n 's/^listening on 127\.0\.0\.1:\([0-9]*\).*/\1/p' "$work/server.out")
-    [[ -n $port ]] && return 0
-    kill -0 "$server_pid" 2>/dev/null || break
-    sleep 0.1
-  done
-  echo "loadgen.sh: pdr-server did not start:" >&2
-  cat "$work/server.err" >&2
-  exit 1
-}
-
-# value KEY FILE: the value of key=value in a loadgen report.
-value() { grep -o "\b$1=[^ ]*" "$2" | head -1 | cut -d= -f2; }
-
-median() { printf '%s\n' "$@" | sort -g | awk '{v[NR]=$1} END {print v[int((NR+1)/2)]}'; }
+# shellcheck source=tests/bench/bench_server.sh
+source "$(dirname "${BASH_SOURCE[0]}")/bench_server.sh"
+bench_init loadgen.sh "$build_dir" pdr-bench
 
 # run_scenario NAME SESSIONS ENCODING: RUNS runs, then one line of medians.
 run_scenario() {

@@ -11,50 +11,17 @@ build_dir=${1:-build/release}
 runs=${RUNS:-3}
 duration_s=${DURATION_S:-30}
 sessions_list=${SESSIONS:-5000}
-server_exe=$build_dir/server/pdr-server
-loadgen_exe=$build_dir/clients/loadgen/pdr-loadgen
-for exe in "$server_exe" "$loadgen_exe"; do
-  [[ -x $exe ]] || { echo "storage_load.sh: $exe not built (cmake --build $build_dir)" >&2; exit 2; }
-done
-ulimit -n "$(ulimit -Hn)"
+# shellcheck source=tests/bench/bench_server.sh
+source "$(dirname "${BASH_SOURCE[0]}")/bench_server.sh"
+bench_init storage_load.sh "$build_dir" pdr-storage-bench
 
-work=$(mktemp -d /tmp/pdr-storage-bench-XXXXXX)
-server_pid=
-stop_server() {
-  if [[ -n $server_pid ]] && kill -0 "$server_pid" 2>/dev/null; then
-    kill -TERM "$server_pid"
-    wait "$server_pid" || true
-  fi
-  server_pid=
-}
-trap 'stop_server; rm -rf "$work"' EXIT
-
-start_server() {  # start_server STORAGE
-  rm -rf "$work/data" && mkdir -p "$work/data"
-  # shellcheck disable=SC2086
-  "$server_exe" --listen 127.0.0.1:0 --data-dir "$work/data" --token bench --storage "$1" \
-    --max-sessions 20000 ${SERVER_ARGS:-} >"$work/server.out" 2>"$work/server.err" &
-  server_pid=$!
-  for _ in $(seq 1 600); do
-    port=$(sed -n 's/^listening on 127\.0\.0\.1:\([0-9]*\).*/\1/p' "$work/server.out")
-    [[ -n $port ]] && return 0
-    kill -0 "$server_pid" 2>/dev/null || break
-    sleep 0.1
-  done
-  echo "storage_load.sh: pdr-server did not start:" >&2
-  cat "$work/server.err" >&2
-  exit 1
-}
-
-value() { grep -o "\b$1=[^ ]*" "$2" | head -1 | cut -d= -f2; }
-median() { printf '%s\n' "$@" | sort -g | awk '{v[NR]=$1} END {print v[int((NR+1)/2)]}'; }
 metric() { curl -s "http://127.0.0.1:$port/metrics" | awk -v k="$1" '$1==k {print $2}'; }
 
 run_scenario() {  # run_scenario STORAGE SESSIONS
   local storage=$1 sessions=$2
   local accepted=() unacked=() p99=() size=() per_hour=() queue=() errors=""
   for run in $(seq 1 "$runs"); do
-    start_server "$storage"
+    start_server --storage "$storage"
     local report=$work/$storage-$sessions-$run.txt
     # shellcheck disable=SC2086
     "$loadgen_exe" --server "ws://127.0.0.1:$port" --token bench --sessions "$sessions" \
