@@ -40,8 +40,8 @@ void WriteHealth::on_failure(Errc code, Clock::time_point retry_at) {
   error_ = static_cast<int>(code);
 }
 
-void WriteHealth::on_success() {
-  if (!permanent_.load()) error_ = 0;
+void WriteHealth::on_success(Clock::time_point now) {
+  if (!permanent_.load() && now.time_since_epoch().count() >= refuse_until_.load()) error_ = 0;
 }
 
 std::optional<Clock::time_point> WriteHealth::probe_at() const {
@@ -279,7 +279,7 @@ void Writer::commit_succeeded() {
   counters_.samples += txn_samples_;
   counters_.poses += txn_poses_;
   txn_samples_ = txn_poses_ = 0;
-  health_.on_success();
+  health_.on_success(Clock::now());
   invoke(work_);
 }
 
@@ -330,7 +330,7 @@ void Writer::run_probe() {
     Transaction transaction(*db_);
     sql_.probe();
     transaction.commit();
-    health_.on_success();
+    health_.on_success(Clock::now());
   } catch (const StorageError& error) {
     health_.on_failure(error.code(), Clock::now() + settings_.write_retry);
   }

@@ -58,7 +58,9 @@ class WriteHealth {
   bool permanent() const { return permanent_.load(); }
   void set_permanent(Errc code);
   void on_failure(Errc code, Clock::time_point retry_at);
-  void on_success();
+  /// A commit succeeded at `now`. Inside the refusal window the refusal stands: a small write
+  /// admitted before the failure may still fit a full disk, which says little about the next.
+  void on_success(Clock::time_point now);
   std::optional<Clock::time_point> probe_at() const;
 
  private:
