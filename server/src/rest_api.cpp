@@ -155,6 +155,18 @@ double number_param(const std::string& name, const std::string& value, double mi
   return number;
 }
 
+void check_device_id_param(const std::string& name, const std::string& value) {
+  if (value.empty() || value.size() > proto::kMaxDeviceIdBytes) {
+    throw ApiError(400, "bad_parameter", "\"" + name + "\" must be 1-128 bytes");
+  }
+}
+
+proto::Placement placement_param(const std::string& name, const std::string& value) {
+  const std::optional<proto::Placement> placement = proto::placement_from_string(value);
+  if (!placement) throw ApiError(400, "bad_parameter", "\"" + name + "\" must be foot or handheld");
+  return *placement;
+}
+
 void require_scope(const Principal& principal, bool has_scope, std::string_view scope) {
   if (!has_scope) {
     throw ApiError(403, "forbidden", "this request needs a token with scope " + std::string(scope));

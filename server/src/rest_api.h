@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "net.h"
+#include "pdr/proto/stream_messages.h"
 
 namespace pdr::server {
 
@@ -105,6 +106,10 @@ std::string session_json(const ServerContext& context, const storage::SessionInf
 nlohmann::json require_json_body(const RestRequest& request);
 /// A query parameter as a number in [min, max] (ApiError 400 naming it otherwise).
 double number_param(const std::string& name, const std::string& value, double min, double max);
+/// A device id parameter: 1-128 bytes (ApiError 400 naming it otherwise).
+void check_device_id_param(const std::string& name, const std::string& value);
+/// "foot" or "handheld" (ApiError 400 naming the parameter otherwise).
+proto::Placement placement_param(const std::string& name, const std::string& value);
 /// The Principal must have the scope (ApiError 403 otherwise).
 void require_scope(const Principal& principal, bool has_scope, std::string_view scope);
 

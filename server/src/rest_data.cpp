@@ -181,9 +181,7 @@ RestResponse post_recording(const RestCall& call) {
                                          "started_at", "lat", "lon", "alt", "heading", "format", "placement",
                                          "step_scale"})) {
     if (key == "device_id") {
-      if (value.empty() || value.size() > proto::kMaxDeviceIdBytes) {
-        throw ApiError(400, "bad_parameter", "\"device_id\" must be 1-128 bytes");
-      }
+      check_device_id_param(key, value);
       if (call.principal.device_id && *call.principal.device_id != value) {
         throw ApiError(403, "forbidden", "this ingest token belongs to device " + *call.principal.device_id);
       }
@@ -201,8 +199,7 @@ RestResponse post_recording(const RestCall& call) {
     } else if (key == "format") {
       format = value;
     } else if (key == "placement") {
-      placement = proto::placement_from_string(value);
-      if (!placement) throw ApiError(400, "bad_parameter", "\"placement\" must be foot or handheld");
+      placement = placement_param(key, value);
     } else if (key == "step_scale") {
       params.settings.handheld.length.device_scale = number_param(key, value, proto::kMinStepScale, proto::kMaxStepScale);
     } else if (key == "started_at") {

@@ -74,9 +74,6 @@ class PushFeed : public DeviceLink, public std::enable_shared_from_this<PushFeed
   // Samples in time order, to the session as frames of at most max_samples_per_frame.
   void submit(std::vector<ImuSample> samples) {
     if (samples.empty()) return;
-    // Storage keeps no magnetometer yet: the live estimator must not use one either, or a
-    // restart's rebuild and a reprocess would not give the live trajectory.
-    for (ImuSample& sample : samples) sample.has_mag = false;
     held_.insert(held_.end(), samples.begin(), samples.end());
     if (!session_ && !open_session()) return;  // held until a session can be opened
     const std::size_t per_frame = std::max<std::size_t>(1, context_.config.max_samples_per_frame);
@@ -204,14 +201,10 @@ RestResponse post_sensor_logger(const RestCall& call) {
   for (const auto& [key, value] :
        query_params(call.request.query, {"token", "device_id", "placement", "step_scale", "output_rate_hz"})) {
     if (key == "device_id") {
-      if (value.empty() || value.size() > proto::kMaxDeviceIdBytes) {
-        throw ApiError(400, "bad_parameter", "\"device_id\" must be 1-128 bytes");
-      }
+      check_device_id_param(key, value);
       options.device_id = value;
     } else if (key == "placement") {
-      const auto placement = proto::placement_from_string(value);
-      if (!placement) throw ApiError(400, "bad_parameter", "\"placement\" must be foot or handheld");
-      options.placement = *placement;
+      options.placement = placement_param(key, value);
     } else if (key == "step_scale") {
       options.step_scale = number_param(key, value, proto::kMinStepScale, proto::kMaxStepScale);
     } else if (key == "output_rate_hz") {

@@ -45,10 +45,6 @@ UploadedRecording parse_upload(std::string_view body, std::string_view format) {
                    std::string("the body is not ") + kNames[static_cast<int>(upload.format)] + ": " + e.what());
   }
   if (upload.recording.samples.empty()) throw ApiError(400, "bad_recording", "the recording has no samples");
-  // Storage keeps no magnetometer yet: processing with one would make the upload's trajectory
-  // differ from a reprocess of its stored samples.
-  for (ImuSample& sample : upload.recording.samples) sample.has_mag = false;
-  upload.recording.mag_uT.clear();
   return upload;
 }
 
