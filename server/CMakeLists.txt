@@ -41,6 +41,7 @@ add_library(pdr_server
   src/trajectory_formats.cpp
   src/upload_body.cpp
   src/ws_connection.cpp
+  src/corked_stream.cpp
 )
 add_library(pdr::server ALIAS pdr_server)
 target_include_directories(pdr_server PUBLIC include PRIVATE src)

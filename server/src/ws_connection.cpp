@@ -13,6 +13,7 @@ WsConnection::~WsConnection() {
 
 void WsConnection::accept(http::request<http::string_body> request) {
   const ServerConfig& config = context_.config;
+  ws_.next_layer().set_owner(shared_from_this());
   // The WebSocket layer owns timeouts from here: handshake, then idle with keep-alive pings.
   beast::get_lowest_layer(ws_).expires_never();
   websocket::stream_base::timeout timeout{};
@@ -132,10 +133,12 @@ void WsConnection::clear_queue() {
 void WsConnection::do_write() {
   if (writing_ || finished_ || !open_) return;
   if (queue_.empty()) {
+    ws_.next_layer().uncork();  // what the queue held leaves in one send
     if (close_requested_ && !close_started_) do_close();
     return;
   }
   writing_ = true;
+  ws_.next_layer().cork();
   Outgoing& next = queue_.front();
   const std::string* text = next.text.get();
   if (text == nullptr) {

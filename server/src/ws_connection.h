@@ -10,6 +10,7 @@
 #include <string>
 #include <string_view>
 
+#include "corked_stream.h"
 #include "net.h"
 #include "pdr/proto/stream_messages.h"
 
@@ -79,7 +80,7 @@ class WsConnection : public Closable, public std::enable_shared_from_this<WsConn
   void finish();
 
   ServerContext& context_;
-  websocket::stream<beast::tcp_stream> ws_;
+  websocket::stream<CorkedStream> ws_;  ///< writes of one turn leave in one send
   beast::flat_buffer read_buffer_;
   std::deque<Outgoing> queue_;
   std::string ack_text_;  ///< the ack being written (kept alive during the write)
