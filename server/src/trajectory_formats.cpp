@@ -111,6 +111,27 @@ std::string trajectory_json(const TrajectoryDocument& doc) {
     if (i > 0) out += ',';
     out.append(buffer.data(), format_pose_json(buffer, doc.poses[i], doc.clock_offset_us));
   }
+  out += "],\"steps\":[";
+  for (std::size_t i = 0; i < doc.steps.size(); ++i) {
+    const Step& step = doc.steps[i];
+    out += i > 0 ? ",{\"t\":" : "{\"t\":";
+    append_number(out, seconds_from_us(step.t_us));
+    if (doc.clock_offset_us) {
+      out += ",\"t_unix\":";
+      append_number(out, static_cast<double>(step.t_us + *doc.clock_offset_us) * 1e-6);
+    }
+    out += ",\"index\":";
+    append_int(out, step.index);
+    out += ",\"x\":";
+    append_number(out, step.p_nav_m.x);
+    out += ",\"y\":";
+    append_number(out, step.p_nav_m.y);
+    out += ",\"z\":";
+    append_number(out, step.p_nav_m.z);
+    out += ",\"length_m\":";
+    append_number(out, step.length_m);
+    out += '}';
+  }
   out += "]}";
   return out;
 }

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "pdr/core/estimator.h"
 #include "pdr/proto/recording_csv.h"
 #include "protocol_client.h"
 #include "rest_support.h"
@@ -197,6 +198,41 @@ TEST_F(Rest, TrajectoryFormatsAndRanges) {
     EXPECT_NE(response.code(), "");
   }
   EXPECT_EQ(reader.get(path("/trajectory?revision=9")).code(), "revision_not_found");
+}
+
+// GIVEN the streamed walk WHEN its JSON trajectory is read THEN it lists every step the
+// estimator found on those samples (same index, time, rest position and length), and a time
+// window keeps only the steps whose stance began inside it.
+TEST_F(Rest, TrajectoryJsonListsTheSteps) {
+  Estimator estimator;
+  std::vector<Step> expected;
+  for (const ImuSample& sample : short_walk()) {
+    if (const auto step = estimator.update(sample).step) expected.push_back(*step);
+  }
+  ASSERT_GT(expected.size(), 4u) << "the walk has steps";
+
+  HttpClient reader = client(read_);
+  const auto doc = reader.get(path("/trajectory")).json();
+  ASSERT_TRUE(doc.contains("steps")) << doc.dump().substr(0, 200);
+  const auto& steps = doc["steps"];
+  ASSERT_EQ(steps.size(), expected.size());
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    EXPECT_EQ(steps[i]["index"].get<std::uint32_t>(), expected[i].index);
+    EXPECT_EQ(std::llround(steps[i]["t"].get<double>() * 1e6), expected[i].t_us);
+    EXPECT_NEAR(steps[i]["x"].get<double>(), expected[i].p_nav_m.x, 1e-9);
+    EXPECT_NEAR(steps[i]["y"].get<double>(), expected[i].p_nav_m.y, 1e-9);
+    EXPECT_NEAR(steps[i]["z"].get<double>(), expected[i].p_nav_m.z, 1e-9);
+    EXPECT_NEAR(steps[i]["length_m"].get<double>(), expected[i].length_m, 1e-9);
+    EXPECT_TRUE(steps[i].contains("t_unix"));
+  }
+
+  // From the wall-clock time of the third step to the end: the first two are left out.
+  std::ostringstream query;
+  query.precision(17);
+  query << "/trajectory?from=" << steps[2]["t_unix"].get<double>();
+  const auto window = reader.get(path(query.str())).json();
+  ASSERT_EQ(window["steps"].size(), expected.size() - 2);
+  EXPECT_EQ(window["steps"][0]["index"].get<std::uint32_t>(), expected[2].index);
 }
 
 TEST_F(Rest, AnchorGivesGeoJsonAndGpx) {

@@ -19,6 +19,7 @@ struct TrajectoryDocument {
   std::optional<std::int64_t> clock_offset_us;  ///< unix_us = t_us + offset
   std::optional<storage::GeoAnchor> anchor;
   std::vector<Pose> poses;
+  std::vector<Step> steps;  ///< in the time range, never downsampled (JSON only)
 };
 
 struct GeoPoint {
@@ -32,6 +33,7 @@ struct GeoPoint {
 /// anchor's heading (clockwise from north), +y 90 degrees counter-clockwise from it, z up.
 GeoPoint to_geo(const storage::GeoAnchor& anchor, const Vec3& p_nav_m);
 
+/// Poses, then the steps of the same time range ("steps": t, index, x, y, z, length_m).
 std::string trajectory_json(const TrajectoryDocument& doc);
 /// Precondition: doc.anchor set.
 std::string trajectory_geojson(const TrajectoryDocument& doc);
