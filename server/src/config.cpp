@@ -82,7 +82,7 @@ void set_choice(std::string& field, const std::string& value, std::initializer_l
   throw ConfigError("expected one of " + list + ", got \"" + value + "\"");
 }
 
-constexpr std::array<Option, 29> kOptions{{
+constexpr std::array<Option, 30> kOptions{{
     {"listen", set_listen},
     {"data-dir", [](ServerConfig& c, const std::string& v) { c.data_dir = v; }},
     {"threads",
@@ -115,6 +115,8 @@ constexpr std::array<Option, 29> kOptions{{
      [](ServerConfig& c, const std::string& v) { set_choice(c.durability, v, {"process-crash", "power-loss"}); }},
     {"storage-queue-records",
      [](ServerConfig& c, const std::string& v) { c.storage_queue_records = parse_count(v, kMaxCount); }},
+    {"chunk-linger-ms",
+     [](ServerConfig& c, const std::string& v) { c.chunk_linger_ms = static_cast<int>(parse_integer(v, 0, 60'000)); }},
     {"read-only",
      [](ServerConfig& c, const std::string& v) {
        if (v != "true" && v != "false") throw ConfigError("expected true or false, got \"" + v + "\"");
@@ -303,6 +305,8 @@ Precedence: flag > environment > config file > default.
   --durability MODE           process-crash (default: acked data survives kill -9) or
                               power-loss (an fsync per batched transaction)
   --storage-queue-records N   storage writer queue bound; full: ingest waits, no ack (1000000)
+  --chunk-linger-ms MS        a session's samples gather this long into one stored chunk (one
+                              row) before commit; acks wait for it (default 200)
   --read-only true|false      serve the database read-only: REST reads, no ingest (false)
   --max-db-mib N              cap the database file at N MiB: past it, ingest is refused with
                               storage_unavailable as on a full disk (default 0: no cap)

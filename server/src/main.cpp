@@ -35,6 +35,7 @@ std::shared_ptr<pdr::storage::Store> open_database(const pdr::server::ServerConf
   options.durability = config.durability == "power-loss" ? pdr::storage::Durability::power_loss
                                                          : pdr::storage::Durability::process_crash;
   options.max_queued_records = static_cast<std::int64_t>(config.storage_queue_records);
+  options.sample_linger_ms = config.chunk_linger_ms;
   options.read_only = config.read_only;
   options.max_page_count = config.max_db_mib * 256;  // 4 KiB pages
   auto store = pdr::storage::open_sqlite_store(config.data_dir, options);

@@ -52,6 +52,8 @@ TEST(ServerConfig, FlagsInBothSpellings) {
   EXPECT_EQ(config.idle_timeout_s, 2.5);
   EXPECT_EQ(config.output_rate_hz, 0.0);
   EXPECT_EQ(config.data_dir, "/tmp/x");
+  EXPECT_EQ(Sources{}.load({}).chunk_linger_ms, 200);
+  EXPECT_EQ(Sources{}.load({"--chunk-linger-ms", "1000"}).chunk_linger_ms, 1000);
 }
 
 TEST(ServerConfig, Ipv6ListenAddressInBrackets) {
@@ -107,6 +109,7 @@ TEST(ServerConfig, ErrorsNameTheOptionAndTheSource) {
   EXPECT_NE(message({}, {"--listen", "8080"}).find("ADDR:PORT"), std::string::npos);
   EXPECT_NE(message({}, {"--listen", "1.2.3.4:70000"}).find("--listen"), std::string::npos);
   EXPECT_NE(message({}, {"--idle-timeout-s", "nan"}).find("--idle-timeout-s"), std::string::npos);
+  EXPECT_NE(message({}, {"--chunk-linger-ms", "-1"}).find("--chunk-linger-ms"), std::string::npos);
   EXPECT_NE(message({}, {"stray"}).find("unexpected argument"), std::string::npos);
   Sources env;
   env.env["PDR_MAX_SESSIONS"] = "-3";

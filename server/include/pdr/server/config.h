@@ -41,6 +41,7 @@ struct ServerConfig {
   std::string storage = "sqlite";            ///< --storage sqlite|memory (with a data dir)
   std::string durability = "process-crash";  ///< or "power-loss" (an fsync per transaction)
   std::size_t storage_queue_records = 1'000'000;  ///< the writer's bounded queue
+  int chunk_linger_ms = 200;  ///< samples per stored chunk (a row each) vs how soon acks come
   bool read_only = false;                    ///< --read-only: open the database for reads only
   std::int64_t max_db_mib = 0;               ///< --max-db-mib: cap the database file (0: none)
   int retention_days = 0;                    ///< delete ended sessions older than this; 0: keep
