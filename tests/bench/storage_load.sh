@@ -35,7 +35,11 @@ run_scenario() {  # run_scenario STORAGE SESSIONS
     local bytes=0
     [[ -f $work/data/pdr.sqlite3 ]] && bytes=$(stat -c %s "$work/data/pdr.sqlite3")
     size+=("$bytes")
-    per_hour+=("$(awk -v b="$bytes" -v s="$sessions" -v d="$duration_s" 'BEGIN {printf "%.1f", b / s / (d / 3600) / 1048576}')")
+    # Per session-hour at 100 Hz from the bytes per stored sample: an overloaded run stores
+    # fewer samples than sessions x duration, so sessions x time would understate it.
+    local acked
+    acked=$(value samples_acked "$report")
+    per_hour+=("$(awk -v b="$bytes" -v n="${acked:-0}" 'BEGIN {printf "%.1f", n > 0 ? b / n * 360000 / 1048576 : 0}')")
     local run_errors
     run_errors=$(value errors "$report")
     [[ $run_errors == none ]] || errors="$errors run$run:$run_errors"
