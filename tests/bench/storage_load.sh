@@ -39,7 +39,7 @@ run_scenario() {  # run_scenario STORAGE SESSIONS
     # fewer samples than sessions x duration, so sessions x time would understate it.
     local acked
     acked=$(value samples_acked "$report")
-    per_hour+=("$(awk -v b="$bytes" -v n="${acked:-0}" 'BEGIN {printf "%.1f", n > 0 ? b / n * 360000 / 1048576 : 0}')")
+    per_hour+=("$(awk -v b="$bytes" -v n="${acked:-0}" 'BEGIN {printf "%.1f", (n > 0 ? b / n * 360000 / 1048576 : 0)}')")
     local run_errors
     run_errors=$(value errors "$report")
     [[ $run_errors == none ]] || errors="$errors run$run:$run_errors"
