@@ -16,7 +16,10 @@ constexpr double kZeroRateGateSq = 16.27;
 // Rounding makes the two differ by an ulp or so after each in-place update; left alone, the
 // difference would grow and P would stop being a covariance.
 void mirror_lower_triangle(Covariance& p) {
-  p.triangularView<Eigen::StrictlyUpper>() = p.transpose().eval();
+  // In place, without the full transposed copy that an Eigen expression would need.
+  for (Eigen::Index col = 1; col < p.cols(); ++col) {
+    for (Eigen::Index row = 0; row < col; ++row) p(row, col) = p(col, row);
+  }
 }
 
 template <typename Block>
@@ -78,18 +81,20 @@ void ErrorStateEkf::propagate(const Eigen::Vector3d& gyro_raw_radps,
   const Eigen::Matrix<double, 3, kAccelMisSize> bm = b * misalignment_jacobian(f_body);
 
   // M = Phi P, row blocks in an order that reads each source block before it changes.
+  // lazyProduct: inner dimensions of 3 are cheapest coefficient by coefficient; a plain
+  // product of these sizes goes through Eigen's blocked GEMM path and its temporaries.
   Covariance& p = p_;
   p.middleRows<3>(kPos.start) += dt_s * p.middleRows<3>(kVel.start);
-  p.middleRows<3>(kVel.start) += a * p.middleRows<3>(kAtt.start) +
-                                 b * p.middleRows<3>(kAccelBias.start) +
-                                 bm * p.middleRows<kAccelMisSize>(kAccelMisStart);
-  p.middleRows<3>(kAtt.start) += b * p.middleRows<3>(kGyroBias.start);
+  p.middleRows<3>(kVel.start) += a.lazyProduct(p.middleRows<3>(kAtt.start)) +
+                                 b.lazyProduct(p.middleRows<3>(kAccelBias.start)) +
+                                 bm.lazyProduct(p.middleRows<kAccelMisSize>(kAccelMisStart));
+  p.middleRows<3>(kAtt.start) += b.lazyProduct(p.middleRows<3>(kGyroBias.start));
   // P = M Phi^T, column blocks in the same order.
   p.middleCols<3>(kPos.start) += dt_s * p.middleCols<3>(kVel.start);
-  p.middleCols<3>(kVel.start) += p.middleCols<3>(kAtt.start) * a.transpose() +
-                                 p.middleCols<3>(kAccelBias.start) * b.transpose() +
-                                 p.middleCols<kAccelMisSize>(kAccelMisStart) * bm.transpose();
-  p.middleCols<3>(kAtt.start) += p.middleCols<3>(kGyroBias.start) * b.transpose();
+  p.middleCols<3>(kVel.start) += p.middleCols<3>(kAtt.start).lazyProduct(a.transpose()) +
+                                 p.middleCols<3>(kAccelBias.start).lazyProduct(b.transpose()) +
+                                 p.middleCols<kAccelMisSize>(kAccelMisStart).lazyProduct(bm.transpose());
+  p.middleCols<3>(kAtt.start) += p.middleCols<3>(kGyroBias.start).lazyProduct(b.transpose());
 
   // Process noise: white noise densities and bias random walks, integrated over the step.
   const EkfSettings& s = settings_;
@@ -131,7 +136,7 @@ UpdateResult ErrorStateEkf::fuse_block(StateBlock block, const Eigen::Vector3d& 
   inject(k * innovation);
   // P -= K H P = (P H^T) S^-1 (P H^T)^T is symmetric: compute the lower triangle only (half
   // the work) and mirror it, so P stays exactly symmetric instead of drifting by rounding.
-  p_.triangularView<Eigen::Lower>() -= k * p_ht.transpose();
+  p_.triangularView<Eigen::Lower>() -= k.lazyProduct(p_ht.transpose());
   mirror_lower_triangle(p_);
   return result;
 }
