@@ -43,7 +43,8 @@ struct Estimator::Impl {
 
   EstimatorOutput update(const ImuSample& sample);
   void start_tracking();
-  void track(const ImuSample& sample, EstimatorOutput& out);
+  EstimatorOutput calibrate(const ImuSample& sample);
+  EstimatorOutput track(const ImuSample& sample);
   Pose pose(std::int64_t t_us, bool stance) const;
 
   EstimatorSettings settings;
@@ -60,30 +61,27 @@ struct Estimator::Impl {
 };
 
 EstimatorOutput Estimator::Impl::update(const ImuSample& sample) {
-  EstimatorOutput out;
   if (!finite(sample.accel_mps2) || !finite(sample.gyro_radps)) {
     ++diagnostics.samples_rejected;
-    out.status = SampleStatus::rejected_nonfinite;
-    out.pose = pose(have_previous ? previous.t_us : sample.t_us, false);
-    return out;
+    return {SampleStatus::rejected_nonfinite,
+            pose(have_previous ? previous.t_us : sample.t_us, false), std::nullopt};
   }
   if (have_previous && sample.t_us < previous.t_us) {
     ++diagnostics.samples_rejected;
-    out.status = SampleStatus::rejected_time_backwards;
-    out.pose = pose(previous.t_us, false);
-    return out;
+    return {SampleStatus::rejected_time_backwards, pose(previous.t_us, false), std::nullopt};
   }
   ++diagnostics.samples_accepted;
-  if (!calibration.finished()) {
-    if (calibration.update(sample)) start_tracking();
-    out.status = SampleStatus::calibrating;
-    out.pose = pose(sample.t_us, true);
-  } else {
-    track(sample, out);
-  }
+  // Each branch builds its whole output at once (guaranteed elision into the caller's), rather
+  // than a default output that is then overwritten: that cleared 160 bytes per sample.
+  EstimatorOutput out = calibration.finished() ? track(sample) : calibrate(sample);
   previous = sample;
   have_previous = true;
   return out;
+}
+
+EstimatorOutput Estimator::Impl::calibrate(const ImuSample& sample) {
+  if (calibration.update(sample)) start_tracking();
+  return {SampleStatus::calibrating, pose(sample.t_us, true), std::nullopt};
 }
 
 void Estimator::Impl::start_tracking() {
@@ -115,19 +113,21 @@ void Estimator::Impl::start_tracking() {
   }
 }
 
-void Estimator::Impl::track(const ImuSample& sample, EstimatorOutput& out) {
+EstimatorOutput Estimator::Impl::track(const ImuSample& sample) {
   if (handheld) {
+    EstimatorOutput out;
     handheld->update(sample, out);
     if (out.status == SampleStatus::gap) ++diagnostics.gaps;
-    return;
+    return out;
   }
+  SampleStatus status = SampleStatus::ok;
   const double dt_s = seconds_from_us(sample.t_us - previous.t_us);
   const Eigen::Vector3d gyro = detail::to_eigen(sample.gyro_radps);
   const Eigen::Vector3d accel = detail::to_eigen(sample.accel_mps2);
   if (dt_s > settings.ekf.max_gap_s) {
     // Integrating across a gap would turn one sample into seconds of motion: skip it.
     ++diagnostics.gaps;
-    out.status = SampleStatus::gap;
+    status = SampleStatus::gap;
   } else if (dt_s > 0.0) {
     const Eigen::Vector3d gyro_mean = 0.5 * (gyro + detail::to_eigen(previous.gyro_radps));
     const Eigen::Vector3d accel_mean = 0.5 * (accel + detail::to_eigen(previous.accel_mps2));
@@ -148,8 +148,8 @@ void Estimator::Impl::track(const ImuSample& sample, EstimatorOutput& out) {
       seed->reset_velocity();
     }
   }
-  out.pose = pose(sample.t_us, stance);
-  out.step = steps.update(sample.t_us, stance, out.pose.p_nav_m);
+  const Pose p = pose(sample.t_us, stance);
+  return {status, p, steps.update(sample.t_us, stance, p.p_nav_m)};
 }
 
 Pose Estimator::Impl::pose(std::int64_t t_us, bool stance) const {
@@ -164,7 +164,7 @@ Pose Estimator::Impl::pose(std::int64_t t_us, bool stance) const {
   } else if (seed) {
     p.p_nav_m = detail::to_vec3(seed->p_nav_m());
     p.v_nav_mps = detail::to_vec3(seed->v_nav_mps());
-    p.q_nav_from_body = detail::to_quat(Eigen::Quaterniond(seed->r_nav_from_body()).normalized());
+    p.q_nav_from_body = detail::to_quat(detail::quat_from_rotation(seed->r_nav_from_body()));
   }
   return p;
 }
