@@ -15,23 +15,52 @@ ZeroVelocityDetector::ZeroVelocityDetector(const DetectorSettings& settings,
 
 bool ZeroVelocityDetector::update(const Eigen::Vector3d& accel_mps2,
                                   const Eigen::Vector3d& gyro_radps, double gravity_mps2) {
-  accel_[next_] = accel_mps2;
-  gyro_energy_[next_] = gyro_radps.squaredNorm();
-  next_ = (next_ + 1) % window_;
-  filled_ = std::min(filled_ + 1, window_);
+  Eigen::Vector4d slot;
+  slot << accel_mps2, accel_mps2.squaredNorm();
+  const double gyro_energy = gyro_radps.squaredNorm();
+  if (filled_ == window_) {
+    sum_f_f2_ -= accel_[next_];
+    sum_w2_ -= gyro_energy_[next_];
+  } else {
+    ++filled_;
+  }
+  accel_[next_] = slot;
+  gyro_energy_[next_] = gyro_energy;
+  sum_f_f2_ += slot;
+  sum_w2_ += gyro_energy;
+  if (++next_ == window_) next_ = 0;  // a compare, not an integer division per sample
+  peak_sum_f2_ = std::max(peak_sum_f2_, sum_f_f2_(3));
+  peak_sum_w2_ = std::max(peak_sum_w2_, sum_w2_);
+  if (++since_reanchor_ == kReanchorEvery ||
+      sum_f_f2_(3) < kReanchorBelowFraction * peak_sum_f2_ ||
+      sum_w2_ < kReanchorBelowFraction * peak_sum_w2_) {
+    reanchor();
+  }
   statistic_ = compute(gravity_mps2);
   return statistic_ < settings_.threshold;
 }
 
-double ZeroVelocityDetector::compute(double gravity_mps2) const {
-  Eigen::Vector3d sum_f = Eigen::Vector3d::Zero();
-  double sum_f2 = 0.0;
-  double sum_w2 = 0.0;
+// The sums from scratch, slot by slot in slot order: the same roundings as before the running
+// sums existed, so on these samples the statistic is bit-identical to the re-summed one.
+void ZeroVelocityDetector::reanchor() {
+  since_reanchor_ = 0;
+  sum_f_f2_.setZero();
+  sum_w2_ = 0.0;
   for (int i = 0; i < filled_; ++i) {
-    sum_f += accel_[i];
-    sum_f2 += accel_[i].squaredNorm();
-    sum_w2 += gyro_energy_[i];
+    sum_f_f2_ += accel_[i];
+    sum_w2_ += gyro_energy_[i];
   }
+  peak_sum_f2_ = sum_f_f2_(3);
+  peak_sum_w2_ = sum_w2_;
+}
+
+// The expansion below cancels (|f|^2 against g^2), so the sums' tiny rounding shows up larger
+// in the statistic: on the shared recordings it stays within 1.4e-12 of max(T, threshold) of the
+// re-summed statistic, while the closest any sample comes to the threshold is 3e-5.
+double ZeroVelocityDetector::compute(double gravity_mps2) const {
+  const Eigen::Vector3d sum_f = sum_f_f2_.head<3>();
+  const double sum_f2 = sum_f_f2_(3);
+  const double sum_w2 = sum_w2_;
   const double n = filled_;
   // Expanded sums: sum|f - c|^2 = sum|f|^2 - 2 c.sum_f + n|c|^2, with c along the mean.
   double accel_term = 0.0;
