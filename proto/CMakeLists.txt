@@ -8,6 +8,7 @@ add_library(pdr_proto
   src/binary_frame.cpp
   src/json_encode.cpp
   src/json_decode_client.cpp
+  src/json_samples_fast.cpp
   src/json_decode_server.cpp
   src/pedometer_log.cpp
   src/sensor_logger_push.cpp

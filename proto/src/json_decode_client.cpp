@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "json_reader.h"
+#include "json_samples_fast.h"
 #include "pdr/proto/json_codec.h"
 
 namespace pdr::proto {
@@ -221,7 +222,8 @@ Result<ClientMessage> decode_samples(const Json& object, const DecodeLimits& lim
 
 }  // namespace
 
-Result<ClientMessage> decode_client_text(std::string_view text, const DecodeLimits& limits) {
+Result<ClientMessage> detail::decode_client_text_dom(std::string_view text,
+                                                     const DecodeLimits& limits) {
   Result<Json> parsed = parse_object(text);
   if (!parsed) return parsed.error();
   const Json& object = parsed.value();
@@ -232,6 +234,13 @@ Result<ClientMessage> decode_client_text(std::string_view text, const DecodeLimi
   if (type.value() == "end") return ClientMessage{EndMessage{}};
   return make_error(ErrorCode::unknown_type,
                     "unknown message type \"" + type.value().substr(0, 64) + "\"");
+}
+
+Result<ClientMessage> decode_client_text(std::string_view text, const DecodeLimits& limits) {
+  // Nearly every text frame of a session is a plain samples message: those skip the DOM.
+  if (std::optional<SampleBatch> batch = detail::decode_samples_fast(text, limits))
+    return ClientMessage{*std::move(batch)};
+  return detail::decode_client_text_dom(text, limits);
 }
 
 }  // namespace pdr::proto
