@@ -3,8 +3,10 @@ add_subdirectory(support)
 # Unit tests: every tests/unit/*.cpp joins one GoogleTest binary, discovered by ctest.
 file(GLOB unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(pdr_unit_tests ${unit_sources})
-# core/src: unit tests also check internal modules (Jacobians, detector, calibration).
-target_include_directories(pdr_unit_tests PRIVATE support ${PROJECT_SOURCE_DIR}/core/src)
+# core/src, proto/src: unit tests also check internal modules (Jacobians, detector, calibration;
+# the fast JSON samples decoder against the DOM one).
+target_include_directories(pdr_unit_tests PRIVATE support ${PROJECT_SOURCE_DIR}/core/src
+  ${PROJECT_SOURCE_DIR}/proto/src)
 target_link_libraries(pdr_unit_tests PRIVATE pdr::core pdr::proto Eigen3::Eigen GTest::gtest_main)
 target_compile_definitions(pdr_unit_tests PRIVATE
   PDR_DATASETS_DIR="${PDR_DATASETS_DIR}"
