@@ -4,7 +4,8 @@ if(NOT bench_sources)
   return()
 endif()
 add_executable(pdr_bench ${bench_sources})
-target_include_directories(pdr_bench PRIVATE ../support)
+# proto/src: proto_bench.cpp times the fast JSON samples decoder against the DOM one.
+target_include_directories(pdr_bench PRIVATE ../support ${PROJECT_SOURCE_DIR}/proto/src)
 target_link_libraries(pdr_bench PRIVATE pdr_test_support pdr::core pdr::proto pdr::track Eigen3::Eigen
   benchmark::benchmark)
 if(TARGET pdr::sim)
