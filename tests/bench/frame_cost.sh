@@ -22,7 +22,7 @@ ticks_per_s=$(getconf CLK_TCK)
 # cpu_ticks PID: user + system clock ticks of a process so far (all its threads).
 cpu_ticks() { awk '{print $14 + $15}' "/proc/$1/stat"; }
 
-echo "pdr frame cost: $sessions binary sessions, 100 Hz, 10 samples/frame, ${duration_s} s, $runs runs (medians)"
+echo "pdr frame cost: $sessions sessions (${LOADGEN_ARGS:-binary}), 100 Hz, 10 samples/frame, ${duration_s} s, $runs runs (medians)"
 echo "machine: $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg)"
 for storage in $storages; do
   server_us=() loadgen_us=() accepted=() p99=()
