@@ -41,15 +41,15 @@ char* put_key_number(char* p, const char (&key)[N], double value) {
   return proto::write_shortest(p, value);
 }
 
-double unix_seconds(const Pose& pose, std::int64_t offset_us) {
-  return static_cast<double>(pose.t_us + offset_us) * 1e-6;
+double unix_seconds(std::int64_t t_us, std::int64_t offset_us) {
+  return static_cast<double>(t_us + offset_us) * 1e-6;
 }
 
 // Formats into a stack buffer and appends once: a string append per key and number cost as
 // much as the numbers.
 std::size_t format_pose_json(PoseJsonBuffer& buffer, const Pose& pose, std::optional<std::int64_t> clock_offset_us) {
   char* p = put_key_number(buffer.data(), "{\"t\":", seconds_from_us(pose.t_us));
-  if (clock_offset_us) p = put_key_number(p, ",\"t_unix\":", unix_seconds(pose, *clock_offset_us));
+  if (clock_offset_us) p = put_key_number(p, ",\"t_unix\":", unix_seconds(pose.t_us, *clock_offset_us));
   p = put_key_number(p, ",\"x\":", pose.p_nav_m.x);
   p = put_key_number(p, ",\"y\":", pose.p_nav_m.y);
   p = put_key_number(p, ",\"z\":", pose.p_nav_m.z);
@@ -118,7 +118,7 @@ std::string trajectory_json(const TrajectoryDocument& doc) {
     append_number(out, seconds_from_us(step.t_us));
     if (doc.clock_offset_us) {
       out += ",\"t_unix\":";
-      append_number(out, static_cast<double>(step.t_us + *doc.clock_offset_us) * 1e-6);
+      append_number(out, unix_seconds(step.t_us, *doc.clock_offset_us));
     }
     out += ",\"index\":";
     append_int(out, step.index);
@@ -166,7 +166,7 @@ std::string trajectory_geojson(const TrajectoryDocument& doc) {
     out += ",\"t_unix\":[";
     for (std::size_t i = 0; i < doc.poses.size(); ++i) {
       if (i > 0) out += ',';
-      append_number(out, unix_seconds(doc.poses[i], *doc.clock_offset_us));
+      append_number(out, unix_seconds(doc.poses[i].t_us, *doc.clock_offset_us));
     }
     out += ']';
   }
