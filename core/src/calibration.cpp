@@ -90,15 +90,39 @@ bool StationaryCalibration::is_still(const WindowStats& stats) const {
          stats.gyro_mean.norm() < settings_.max_gyro_mean_radps && g > 7.0 && g < 12.5;
 }
 
+Eigen::Vector3d StationaryCalibration::accel_mean_in_last_frame() const {
+  // Walk back from the last sample: r_last_from_i turns sample i's body axes into the last
+  // sample's, by the rotation the gyro measured in between (raw: the bias is not known here,
+  // and a few mrad/s is small against the rotation this removes).
+  Eigen::Matrix3d r_last_from_i = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d sum = to_eigen(window_.back().accel_mps2);
+  for (std::size_t i = window_.size() - 1; i-- > 0;) {
+    const ImuSample& a = window_[i];
+    const ImuSample& b = window_[i + 1];
+    const Eigen::Vector3d rate_radps = 0.5 * (to_eigen(a.gyro_radps) + to_eigen(b.gyro_radps));
+    // v_b = exp(-w dt) v_a: a vector fixed in space, seen from the axes after the rotation.
+    r_last_from_i = r_last_from_i * rotation_exp(-rate_radps * seconds_from_us(b.t_us - a.t_us));
+    sum += r_last_from_i * to_eigen(a.accel_mps2);
+  }
+  return sum / static_cast<double>(window_.size());
+}
+
 void StationaryCalibration::finish(const WindowStats& stats, CalibrationStatus status) {
   result_.status = status;
   const bool use_bias = status == CalibrationStatus::calibrated;
   result_.gyro_bias_radps = use_bias ? to_vec3(stats.gyro_mean) : Vec3{};
-  result_.accel_mean_mps2 = to_vec3(stats.accel_mean);
-  result_.gravity_mps2 = stats.accel_mean.norm();
+  // Tracking starts from the attitude at the window's end, not its middle: a window that ends
+  // because walking began (no still window) often holds a slow roll of the foot (vicon
+  // 2018-02-09: 0.05-0.2 rad/s over its last second, ~6 degrees in all), and the plain mean
+  // would start the filter tilted by it. A still window's gyro mean is bias, not rotation:
+  // its plain mean is kept (the paper's).
+  const Eigen::Vector3d accel_mean =
+      is_still(stats) ? stats.accel_mean : accel_mean_in_last_frame();
+  result_.accel_mean_mps2 = to_vec3(accel_mean);
+  result_.gravity_mps2 = accel_mean.norm();
   result_.accel_noise_mps2 = stats.accel_std.maxCoeff();
   result_.gyro_noise_radps = stats.gyro_std.maxCoeff();
-  attitude_from_gravity(stats.accel_mean, &result_.roll_rad, &result_.pitch_rad);
+  attitude_from_gravity(accel_mean, &result_.roll_rad, &result_.pitch_rad);
   const double span_s = seconds_from_us(window_.back().t_us - window_.front().t_us);
   result_.sample_rate_hz = static_cast<double>(window_.size() - 1) / span_s;
   result_.window_start_us = window_.front().t_us;

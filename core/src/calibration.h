@@ -7,6 +7,8 @@
 
 #include <deque>
 
+#include <Eigen/Core>
+
 #include "pdr/core/estimator.h"
 
 namespace pdr::detail {
@@ -27,6 +29,8 @@ class StationaryCalibration {
   WindowStats window_stats() const;
   bool is_still(const WindowStats& stats) const;
   bool is_motion(const ImuSample& sample) const;
+  /// Mean specific force of the window in the body axes of its last sample, m/s^2.
+  Eigen::Vector3d accel_mean_in_last_frame() const;
   void finish(const WindowStats& stats, CalibrationStatus status);
 
   CalibrationSettings settings_;

@@ -110,5 +110,37 @@ TEST(StationaryCalibration, WobblingRotationIsNotStill) {
   EXPECT_EQ(cal.result().status, CalibrationStatus::waiting);
 }
 
+TEST(StationaryCalibration, AFootRollingBeforeItsFirstStepStartsFromTheAttitudeAtTheEnd) {
+  // GIVEN a sensor rolling about x at 0.08 rad/s for 1.5 s (too much spread to be still), gravity
+  // seen turning with it, then a swing
+  constexpr double kRateRadps = 0.08;
+  constexpr double kGravityMps2 = 9.81;
+  StationaryCalibration cal(CalibrationSettings{});
+  bool done = false;
+  int k = 0;
+  std::int64_t last_t_us = 0;
+  for (; k <= 150 && !done; ++k) {
+    ImuSample s;
+    s.t_us = k * 10'000;
+    const double roll_rad = kRateRadps * seconds_from_us(s.t_us);
+    s.accel_mps2 = {0.0, kGravityMps2 * std::sin(roll_rad), kGravityMps2 * std::cos(roll_rad)};
+    s.gyro_radps = {kRateRadps, 0.0, 0.0};
+    done = cal.update(s);
+    last_t_us = s.t_us;
+  }
+  ASSERT_FALSE(done);
+  ImuSample swing;
+  swing.t_us = last_t_us + 10'000;
+  swing.accel_mps2 = {0.0, 0.0, kGravityMps2};
+  swing.gyro_radps = {0.0, 3.0, 0.0};
+  ASSERT_TRUE(cal.update(swing));
+  // THEN the initial roll is the one of the window's last sample (0.12 rad), not its mean
+  // (0.08 rad, half a second earlier), and gravity keeps its magnitude
+  const CalibrationResult& r = cal.result();
+  EXPECT_EQ(r.status, CalibrationStatus::no_still_window);
+  EXPECT_NEAR(r.roll_rad, kRateRadps * seconds_from_us(r.window_end_us), 1e-6);
+  EXPECT_NEAR(r.gravity_mps2, kGravityMps2, 1e-6);
+}
+
 }  // namespace
 }  // namespace pdr::detail

@@ -259,11 +259,14 @@ TEST(EvalPipeline, ViconRecordingIsScoredInEveryConfigurationAtBothRates) {
   pdr::eval::EvaluationOptions options;
   options.datasets_dir = pdr::test::datasets_dir().string();
   const auto result = pdr::eval::evaluate_recording(*vicon, options);
-  // THEN there are 2 x 4 finite scores, bounded by the size of the room plus drift
+  // THEN there are 2 x 4 finite scores, bounded by the size of the room plus drift, each over
+  // every truth sample but the held ones (this file's marker is hidden in mid-stride at 13.3 s)
   ASSERT_EQ(result.runs.size(), 8u);
+  EXPECT_GT(result.truth_samples_held, 62u);
   for (const auto& run : result.runs) {
     const auto* error = std::get_if<pdr::eval::TrajectoryError>(&run.metric);
     ASSERT_NE(error, nullptr);
+    EXPECT_EQ(error->samples + result.truth_samples_held, result.runs.front().samples);
     EXPECT_TRUE(std::isfinite(error->rmse_3d_m));
     EXPECT_LT(error->rmse_3d_m, 50.0) << pdr::eval::mode_name(run.config.mode) << " "
                                       << run.rate_hz << " Hz";

@@ -46,10 +46,20 @@ Truth load_truth(const RecordingInfo& info, const proto::Recording& recording,
   if (info.truth == TruthKind::trajectory) {
     if (recording.truth_p_m.size() != recording.samples.size())
       throw DatasetError(info.file + ": truth kind trajectory but no px,py,pz columns");
-    truth.trajectory.p_m = recording.truth_p_m;
-    truth.trajectory.t_s.reserve(recording.samples.size());
-    for (const ImuSample& sample : recording.samples)
-      truth.trajectory.t_s.push_back(seconds_from_us(sample.t_us));
+    // A motion-capture position equal to the previous one in all three coordinates is the
+    // last value held while the marker was hidden (real positions differ in their last digits
+    // even at rest: vicon-2017-11-22 holds one for 62 samples in mid-stride), so it is left out.
+    const std::vector<Vec3>& p_m = recording.truth_p_m;
+    for (std::size_t i = 0; i < p_m.size(); ++i) {
+      const bool held = i > 0 && p_m[i].x == p_m[i - 1].x && p_m[i].y == p_m[i - 1].y &&
+                        p_m[i].z == p_m[i - 1].z;
+      if (held) {
+        ++truth.held_samples;
+        continue;
+      }
+      truth.trajectory.p_m.push_back(p_m[i]);
+      truth.trajectory.t_s.push_back(seconds_from_us(recording.samples[i].t_us));
+    }
   } else if (info.truth == TruthKind::checkpoints) {
     truth.checkpoints = read_checkpoints_csv_file(path_in(datasets_dir, info.checkpoints_file));
   }
@@ -114,6 +124,7 @@ RecordingResult evaluate_recording(const RecordingInfo& info, const EvaluationOp
   const Truth truth = load_truth(info, native, options.datasets_dir);
   RecordingResult result;
   result.info = info;
+  result.truth_samples_held = truth.held_samples;
   run_all_configs(native.samples, truth, info.rate_hz, false, result.runs);
   if (info.rate_hz > options.resample_rate_hz) {
     const proto::Recording resampled =

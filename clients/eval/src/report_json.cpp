@@ -92,6 +92,7 @@ void write_json(std::ostream& out, const std::vector<RecordingResult>& results) 
     recordings.push_back({{"name", recording.info.name},
                           {"truth", recording.info.truth_name},
                           {"rate_hz", recording.info.rate_hz},
+                          {"truth_samples_held", recording.truth_samples_held},
                           {"runs", std::move(runs)}});
   }
   json openshoe = json::array();

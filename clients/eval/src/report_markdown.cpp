@@ -93,6 +93,11 @@ void write_accuracy(std::ostream& out, const std::vector<RecordingResult>& resul
       out << " |\n";
     }
   }
+  for (const RecordingResult& recording : results) {
+    if (recording.truth_samples_held == 0) continue;
+    out << "\n" << recording.info.name << ": " << recording.truth_samples_held
+        << " motion-capture samples are a held (repeated) position, marker hidden: not scored.\n";
+  }
 }
 
 void write_summary(std::ostream& out, const std::vector<RecordingResult>& results) {

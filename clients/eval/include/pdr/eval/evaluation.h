@@ -42,6 +42,7 @@ struct Truth {
   TruthKind kind = TruthKind::unsupported;
   Trajectory trajectory;                ///< kind == trajectory
   std::vector<Checkpoint> checkpoints;  ///< kind == checkpoints
+  std::size_t held_samples = 0;         ///< trajectory samples left out: a held (repeated) value
 };
 
 /// monostate when the truth kind is unsupported.
@@ -62,6 +63,7 @@ struct RunResult {
 struct RecordingResult {
   RecordingInfo info;
   std::vector<RunResult> runs;  ///< native rate first, then resampled; configs in report order
+  std::size_t truth_samples_held = 0;  ///< motion-capture samples not scored (Truth::held_samples)
 };
 
 struct EvaluationOptions {
