@@ -1,5 +1,6 @@
 #include "pdr/proto/binary_frame.h"
 
+#include <algorithm>
 #include <bit>
 #include <cstring>
 #include <limits>
@@ -41,7 +42,9 @@ double load_f32(const char* p) {
 }
 
 std::size_t record_bytes(std::uint16_t flags) {
-  return (flags & kBinaryFlagF32) != 0 ? kRecordBytesF32 : kRecordBytesF64;
+  const bool compact = (flags & kBinaryFlagF32) != 0;
+  if ((flags & kBinaryFlagMag) != 0) return compact ? kMagRecordBytesF32 : kMagRecordBytesF64;
+  return compact ? kRecordBytesF32 : kRecordBytesF64;
 }
 
 Error header_error(ErrorCode code, std::string message) {
@@ -72,10 +75,10 @@ Result<BinaryHeader> decode_binary_header(std::string_view frame, const DecodeLi
     return header_error(ErrorCode::unknown_type,
                         "binary frame type " + std::to_string(header.type) + " is not 1 (samples)");
   }
-  if ((header.flags & ~kBinaryFlagF32) != 0) {
+  if ((header.flags & ~(kBinaryFlagF32 | kBinaryFlagMag)) != 0) {
     return header_error(ErrorCode::bad_flags, "reserved flag bits set in flags " +
                                                   std::to_string(header.flags) +
-                                                  " (only bit 0 is defined)");
+                                                  " (only bits 0 and 1 are defined)");
   }
   if (header.seq == 0) return header_error(ErrorCode::bad_number, "seq must be at least 1");
   if (header.count == 0) return header_error(ErrorCode::empty_batch, "binary frame has no samples");
@@ -99,6 +102,7 @@ Result<SampleBatch> decode_binary_frame(std::string_view frame, const DecodeLimi
   Result<BinaryHeader> header = decode_binary_header(frame, limits);
   if (!header) return header.error();
   const bool compact = (header.value().flags & kBinaryFlagF32) != 0;
+  const bool mag = (header.value().flags & kBinaryFlagMag) != 0;
   const std::size_t stride = record_bytes(header.value().flags);
   const std::size_t value_bytes = compact ? 4 : 8;
   SampleBatch batch;
@@ -112,13 +116,16 @@ Result<SampleBatch> decode_binary_frame(std::string_view frame, const DecodeLimi
       return make_error(ErrorCode::bad_number,
                         "sample " + std::to_string(index) + ": t_us beyond +-2^61 microseconds");
     }
-    std::array<double, 6> v{};
-    for (std::size_t i = 0; i < v.size(); ++i) {
+    std::array<double, 9> v{};
+    const std::size_t values = mag ? 9 : 6;
+    for (std::size_t i = 0; i < values; ++i) {
       const char* q = p + 8 + i * value_bytes;
       v[i] = compact ? load_f32(q) : load_f64(q);
     }
     sample.accel_mps2 = {v[0], v[1], v[2]};
     sample.gyro_radps = {v[3], v[4], v[5]};
+    sample.mag_uT = {v[6], v[7], v[8]};
+    sample.has_mag = mag;
     p += stride;
   }
   return batch;
@@ -127,22 +134,28 @@ Result<SampleBatch> decode_binary_frame(std::string_view frame, const DecodeLimi
 void append_binary_frame(std::string& out, std::uint32_t seq, std::span<const ImuSample> samples,
                          BinaryPrecision precision) {
   const bool compact = precision == BinaryPrecision::f32;
-  const std::size_t stride = compact ? kRecordBytesF32 : kRecordBytesF64;
+  // A frame carries the magnetometer only if every one of its samples has a reading.
+  const bool mag = !samples.empty() && std::all_of(samples.begin(), samples.end(),
+                                                   [](const ImuSample& s) { return s.has_mag; });
+  const std::uint16_t flags = static_cast<std::uint16_t>((compact ? kBinaryFlagF32 : 0) |
+                                                         (mag ? kBinaryFlagMag : 0));
+  const std::size_t stride = record_bytes(flags);
   const std::size_t start = out.size();
   out.resize(start + kBinaryHeaderBytes + samples.size() * stride);
   char* p = out.data() + start;
   std::memcpy(p, kBinaryMagic.data(), kBinaryMagic.size());
   p[4] = static_cast<char>(kBinaryVersion);
   p[5] = static_cast<char>(kBinaryTypeSamples);
-  store_le<std::uint16_t>(p + 6, compact ? kBinaryFlagF32 : 0);
+  store_le<std::uint16_t>(p + 6, flags);
   store_le<std::uint32_t>(p + 8, seq);
   store_le<std::uint32_t>(p + 12, static_cast<std::uint32_t>(samples.size()));
   p += kBinaryHeaderBytes;
   for (const ImuSample& s : samples) {
     store_le<std::uint64_t>(p, static_cast<std::uint64_t>(s.t_us));
-    const std::array<double, 6> v{s.accel_mps2.x, s.accel_mps2.y, s.accel_mps2.z,
-                                  s.gyro_radps.x, s.gyro_radps.y, s.gyro_radps.z};
-    for (std::size_t i = 0; i < v.size(); ++i) {
+    const std::array<double, 9> v{s.accel_mps2.x, s.accel_mps2.y, s.accel_mps2.z,
+                                  s.gyro_radps.x,  s.gyro_radps.y,  s.gyro_radps.z,
+                                  s.mag_uT.x,      s.mag_uT.y,      s.mag_uT.z};
+    for (std::size_t i = 0; i < (mag ? 9u : 6u); ++i) {
       if (compact) {
         store_le<std::uint32_t>(p + 8 + 4 * i, std::bit_cast<std::uint32_t>(to_f32(v[i])));
       } else {

@@ -13,6 +13,7 @@ namespace {
 using namespace detail;
 
 constexpr std::size_t kValuesPerSample = 7;  // t_us, ax, ay, az, gx, gy, gz
+constexpr std::size_t kValuesPerMagSample = 10;  // ... then mx, my, mz (microtesla)
 
 Error hello_error(std::string message) {
   return make_error(ErrorCode::bad_hello, std::move(message));
@@ -174,19 +175,19 @@ Result<ClientMessage> decode_hello(const Json& object) {
   return ClientMessage{std::move(hello)};
 }
 
-// One sample: exactly 7 numbers, the first an integer.
+// One sample: 7 numbers, or 10 with a magnetometer reading; the first an integer.
 std::optional<Error> decode_sample(const Json& row, std::size_t index, ImuSample& sample) {
   const auto where = [&] { return "sample " + std::to_string(index); };
-  if (!row.is_array() || row.size() != kValuesPerSample) {
-    return make_error(ErrorCode::wrong_type, where() + " must be an array of 7 numbers");
+  if (!row.is_array() || (row.size() != kValuesPerSample && row.size() != kValuesPerMagSample)) {
+    return make_error(ErrorCode::wrong_type, where() + " must be an array of 7 numbers (10 with mx, my, mz)");
   }
   if (!row[0].is_number())
     return make_error(ErrorCode::wrong_type, where() + ": t_us must be a number");
   const std::optional<std::int64_t> t_us = as_int64(row[0]);
   if (!t_us || *t_us <= -kMaxAbsTimeUs || *t_us >= kMaxAbsTimeUs)
     return make_error(ErrorCode::bad_number, where() + ": t_us must be an integer within +-2^61");
-  std::array<double, kValuesPerSample - 1> v{};
-  for (std::size_t i = 0; i < v.size(); ++i) {
+  std::array<double, kValuesPerMagSample - 1> v{};
+  for (std::size_t i = 0; i + 1 < row.size(); ++i) {
     const Json& value = row[i + 1];
     if (!value.is_number()) {
       return make_error(ErrorCode::wrong_type,
@@ -194,7 +195,8 @@ std::optional<Error> decode_sample(const Json& row, std::size_t index, ImuSample
     }
     v[i] = value.get<double>();
   }
-  sample = {*t_us, {v[0], v[1], v[2]}, {v[3], v[4], v[5]}};
+  sample = {*t_us, {v[0], v[1], v[2]}, {v[3], v[4], v[5]}, {v[6], v[7], v[8]},
+            row.size() == kValuesPerMagSample};
   return std::nullopt;
 }
 

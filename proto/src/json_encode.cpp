@@ -186,6 +186,12 @@ void append_samples_json(std::string& out, std::uint32_t seq, std::span<const Im
       out += ',';
       put_double(out, value);
     }
+    if (s.has_mag) {
+      for (double value : {s.mag_uT.x, s.mag_uT.y, s.mag_uT.z}) {
+        out += ',';
+        put_double(out, value);
+      }
+    }
     out += ']';
   }
   out += "]}";

@@ -18,6 +18,7 @@ namespace pdr::proto::detail {
 namespace {
 
 constexpr std::size_t kValuesPerRow = 6;  // after t_us: ax, ay, az, gx, gy, gz
+constexpr std::size_t kMagValues = 3;     // optional, after those: mx, my, mz
 
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
 
@@ -132,7 +133,7 @@ bool token_to_int64(const NumberToken& token, std::int64_t min, std::int64_t max
   return token.integral && parse_whole(token.text, value) && value >= min && value <= max;
 }
 
-/// One row `[t_us,ax,ay,az,gx,gy,gz]`.
+/// One row `[t_us,ax,ay,az,gx,gy,gz]` or `[t_us,ax,ay,az,gx,gy,gz,mx,my,mz]`.
 bool read_row(Cursor& cursor, ImuSample& sample) {
   if (!cursor.eat('[')) return false;
   const std::optional<NumberToken> t_us = cursor.number();
@@ -148,6 +149,15 @@ bool read_row(Cursor& cursor, ImuSample& sample) {
   }
   sample.accel_mps2 = {v[0], v[1], v[2]};
   sample.gyro_radps = {v[3], v[4], v[5]};
+  if (cursor.eat(']')) return true;
+  std::array<double, kMagValues> m{};
+  for (double& value : m) {
+    if (!cursor.eat(',')) return false;
+    const std::optional<NumberToken> token = cursor.number();
+    if (!token || !token_to_double(*token, value)) return false;
+  }
+  sample.mag_uT = {m[0], m[1], m[2]};
+  sample.has_mag = true;
   return cursor.eat(']');
 }
 

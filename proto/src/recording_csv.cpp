@@ -155,7 +155,11 @@ void append_row(Recording& recording, const Layout& layout, const Values& v, std
   sample.t_us = t_us;
   sample.accel_mps2 = {v[kAx], v[kAy], v[kAz]};
   sample.gyro_radps = {v[kGx], v[kGy], v[kGz]};
-  if (layout.has_mag) recording.mag_uT.push_back({v[kMx], v[kMy], v[kMz]});
+  if (layout.has_mag) {
+    sample.mag_uT = {v[kMx], v[kMy], v[kMz]};
+    sample.has_mag = true;
+    recording.mag_uT.push_back(sample.mag_uT);
+  }
   if (layout.has_truth) recording.truth_p_m.push_back({v[kPx], v[kPy], v[kPz]});
 }
 

@@ -41,7 +41,11 @@ void emit(const BlockSum& sum, Recording& out, bool has_mag, bool has_truth) {
   sample.t_us = rounded_mean(sum.t_us, sum.count);
   sample.accel_mps2 = divided(sum.accel, n);
   sample.gyro_radps = divided(sum.gyro, n);
-  if (has_mag) out.mag_uT.push_back(divided(sum.mag, n));
+  if (has_mag) {
+    sample.mag_uT = divided(sum.mag, n);
+    sample.has_mag = true;
+    out.mag_uT.push_back(sample.mag_uT);
+  }
   if (has_truth) out.truth_p_m.push_back(divided(sum.truth, n));
 }
 

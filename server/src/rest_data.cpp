@@ -1,4 +1,5 @@
 // GET /v1/sessions/{id}/raw, POST /v1/sessions/{id}/reprocess, POST /v1/recordings.
+#include <algorithm>
 #include <atomic>
 #include <memory>
 #include <numbers>
@@ -108,6 +109,16 @@ RestResponse get_raw(const RestCall& call, const std::string& id) {
   // The shared layout counts t from the first sample; the device clock origin is in a header.
   const std::int64_t t0_us = recording.samples.empty() ? 0 : recording.samples.front().t_us;
   for (ImuSample& sample : recording.samples) sample.t_us -= t0_us;
+  // The layout's mx,my,mz columns are all or nothing: a session whose device sent the field
+  // with every sample gets them (so replaying the export gives the same trajectory).
+  const bool every_sample_has_mag =
+      !recording.samples.empty() &&
+      std::all_of(recording.samples.begin(), recording.samples.end(),
+                  [](const ImuSample& s) { return s.has_mag; });
+  if (every_sample_has_mag) {
+    recording.mag_uT.reserve(recording.samples.size());
+    for (const ImuSample& sample : recording.samples) recording.mag_uT.push_back(sample.mag_uT);
+  }
   std::ostringstream out;
   if (recording.samples.empty()) out << "t,ax,ay,az,gx,gy,gz\n";
   else proto::write_recording_csv(out, recording);

@@ -101,10 +101,9 @@ void SessionState::run_estimator(FrameOutput& out) {
   std::size_t nonfinite = 0;
   std::size_t backwards = 0;
   std::size_t gaps = 0;
-  for (ImuSample& sample : out.samples) {
-    // Storage keeps no magnetometer: were the live estimator to use one, a restart's rebuild
-    // and a reprocess (both from stored samples) would not give the live trajectory.
-    sample.has_mag = false;
+  for (const ImuSample& sample : out.samples) {
+    // A magnetometer reading, where the device sends one, is used (hand-held heading) and stored
+    // with the sample, so a restart's rebuild and a reprocess see it too.
     const EstimatorOutput result = estimator_.update(sample);
     nonfinite += result.status == SampleStatus::rejected_nonfinite;
     backwards += result.status == SampleStatus::rejected_time_backwards;

@@ -128,6 +128,82 @@ TEST(Phone, AHandheldStreamIsPdrTracksHandheldTrajectoryAndReprocessKeepsThePlac
             "bad_settings");
 }
 
+// A hand-held walk with a magnetometer (about 20 s at 100 Hz).
+const sim::HandheldWalk& magnetometer_walk() {
+  static const sim::HandheldWalk walk = [] {
+    sim::HandheldWalkSettings settings;
+    settings.legs_m = {6.0, 6.0};
+    settings.turns_rad = {1.2};
+    settings.magnetometer = true;
+    return sim::simulate_handheld_walk(settings);
+  }();
+  return walk;
+}
+
+std::string write_recording(const TempDir& dir, const std::string& name, const proto::Recording& recording) {
+  const std::string path = (dir.path() / name).string();
+  std::ofstream out(path);
+  proto::write_recording_csv(out, recording);
+  return path;
+}
+
+class PhoneMagnetometer : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PhoneMagnetometer, IsUsedLiveStoredAndExportedSoThatRebuildsAgree) {
+  // GIVEN a server and a hand-held walk whose samples carry a magnetometer reading, and
+  // pdr-track's trajectory of it, which the field changes (against the same file without it)
+  ServerProcess server;
+  ASSERT_TRUE(server.started()) << server.transcript();
+  const std::string admin = cli_token(server.data_dir(), "admin");
+  TempDir dir;
+  proto::Recording with_mag;
+  with_mag.samples = magnetometer_walk().samples;
+  for (const ImuSample& sample : with_mag.samples) with_mag.mag_uT.push_back(sample.mag_uT);
+  proto::Recording without_mag = with_mag;
+  without_mag.mag_uT.clear();
+  const std::string csv = write_recording(dir, "mag-walk.csv", with_mag);
+  const RunResult track = run_process(PDR_TRACK_EXE, {"--placement", "handheld", csv});
+  const RunResult track_no_mag =
+      run_process(PDR_TRACK_EXE, {"--placement", "handheld", write_recording(dir, "no-mag.csv", without_mag)});
+  ASSERT_TRUE(track.exited_ok() && track_no_mag.exited_ok()) << track.err << track_no_mag.err;
+  ASSERT_NE(track.out, track_no_mag.out);
+
+  // WHEN pdr-replay streams the file (10-number JSON rows, or binary frames with the MAG flag)
+  const std::string received = (dir.path() / "received.csv").string();
+  const RunResult replay = run_process(
+      PDR_REPLAY_EXE, {"--server", server.url(), "--token", ServerProcess::kToken, "--encoding", GetParam(),
+                       "--speed", "max", "--quiet", "--device", "mag-phone", "--placement", "handheld",
+                       "--output", received, csv});
+
+  // THEN the live trajectory is pdr-track's with the field, to 1e-9
+  ASSERT_TRUE(replay.exited_ok()) << replay.err;
+  expect_same_trajectory(track.out, read_file(received), 1e-9);
+  // AND the stored raw samples export with mx,my,mz, equal to what was sent
+  HttpClient rest(server.port(), admin);
+  const auto session = wait_for_session(rest, "mag-phone", "closed");
+  ASSERT_TRUE(session.is_object());
+  const std::string id = session["id"].get<std::string>();
+  const HttpResponse raw = rest.get("/v1/sessions/" + id + "/raw");
+  ASSERT_EQ(raw.status, 200u) << raw.body;
+  const proto::Recording exported = proto::parse_recording_csv(raw.body);
+  ASSERT_EQ(exported.mag_uT.size(), with_mag.samples.size());
+  for (std::size_t i = 0; i < exported.mag_uT.size(); ++i) {
+    ASSERT_EQ(exported.mag_uT[i].x, with_mag.mag_uT[i].x) << "sample " << i;
+    ASSERT_EQ(exported.mag_uT[i].z, with_mag.mag_uT[i].z) << "sample " << i;
+  }
+  // AND a reprocess from the stored samples gives the live trajectory
+  const auto live = poses_of(rest.get("/v1/sessions/" + id + "/trajectory").json());
+  const HttpResponse again = rest.request("POST", "/v1/sessions/" + id + "/reprocess", "{\"make_current\":false}",
+                                          "application/json");
+  ASSERT_EQ(again.status, 201u) << again.body;
+  const auto rebuilt = poses_of(
+      rest.get("/v1/sessions/" + id + "/trajectory?revision=" + std::to_string(again.json()["revision"].get<int>()))
+          .json());
+  EXPECT_TRUE(same_trajectory(live, rebuilt));
+}
+
+INSTANTIATE_TEST_SUITE_P(Encodings, PhoneMagnetometer, ::testing::Values("json", "binary"));
+
 class SensorLoggerPush : public ::testing::Test {
  protected:
   // Sessions end 1 s after their last push, so the test need not wait long.

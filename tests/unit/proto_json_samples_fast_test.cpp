@@ -119,7 +119,9 @@ class FrameGenerator {
     std::string out = "[";
     for (std::size_t i = 0; i < count; ++i) {
       out += (i == 0 ? "" : ws() + ",") + ws() + "[" + ws() + t_us();
-      for (int k = 0; k < 6; ++k) out += ws() + "," + ws() + value();
+      // 6 values after t_us, or 9 with a magnetometer (other counts: the DOM path's errors).
+      const std::size_t values = below(4) == 0 ? 9 : 6;
+      for (std::size_t k = 0; k < values; ++k) out += ws() + "," + ws() + value();
       out += ws() + "]";
     }
     return out + ws() + "]";
@@ -265,6 +267,8 @@ TEST(JsonSamplesFast, WhatTheEncoderWritesTakesTheFastPath) {
     const double k = static_cast<double>(i);
     samples[i] = {static_cast<std::int64_t>(i) * 10'000, {0.1 * k, -9.81 / (k + 1), 1e-300},
                   {-0.0, 5e-324, -1.7976931348623157e308}};
+    if (i % 3 == 0) samples[i].mag_uT = {21.5 - k, -4e-7, 44.0 / (k + 1)};
+    samples[i].has_mag = i % 3 == 0;
   }
   EXPECT_TRUE(check_same(encode_samples_json(4'000'000'000u, samples)));
 }

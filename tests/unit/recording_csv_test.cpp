@@ -86,6 +86,10 @@ TEST(RecordingCsv, ReadsOptionalMagnetometerAndTruthColumns) {
   ASSERT_EQ(r.truth_p_m.size(), 1u);
   EXPECT_TRUE(same(r.mag_uT[0], {40, 5, -30}));
   EXPECT_TRUE(same(r.truth_p_m[0], {1, 2, 3}));
+  // The reading also travels with its sample (what the estimator and the stream encoders take)
+  EXPECT_TRUE(r.samples[0].has_mag);
+  EXPECT_TRUE(same(r.samples[0].mag_uT, {40, 5, -30}));
+  EXPECT_FALSE(parse_recording_csv("t,ax,ay,az,gx,gy,gz\n0,0,0,9.8,0,0,0\n").samples[0].has_mag);
 }
 
 TEST(RecordingCsv, AcceptsEqualConsecutiveTimestamps) {

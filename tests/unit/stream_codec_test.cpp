@@ -147,7 +147,7 @@ TEST(BinaryFrame, BadHeaderFieldsEachHaveTheirCode) {
   EXPECT_EQ(binary_error(with(0, 'X')), ErrorCode::bad_magic);
   EXPECT_EQ(binary_error(with(4, 2)), ErrorCode::unsupported_version);
   EXPECT_EQ(binary_error(with(5, 9)), ErrorCode::unknown_type);
-  EXPECT_EQ(binary_error(with(6, 2)), ErrorCode::bad_flags);
+  EXPECT_EQ(binary_error(with(6, 4)), ErrorCode::bad_flags);
   EXPECT_EQ(binary_error(with(7, 1)), ErrorCode::bad_flags);
   std::string seq_zero = good;
   std::memset(seq_zero.data() + 8, 0, 4);
@@ -162,6 +162,48 @@ TEST(BinaryFrame, CountMustMatchTheLengthExactly) {
   std::string flipped = good;
   flipped[6] = 1;  // says F32 but carries F64 records
   EXPECT_EQ(binary_error(flipped), ErrorCode::count_mismatch);
+  flipped[6] = 2;  // says MAG but its records have no magnetometer
+  EXPECT_EQ(binary_error(flipped), ErrorCode::count_mismatch);
+}
+
+std::vector<ImuSample> with_magnetometer(std::vector<ImuSample> samples) {
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    samples[i].mag_uT = {20.0 + 1.0 / 3.0, -5e-9 * static_cast<double>(i), 41.7};
+    samples[i].has_mag = true;
+  }
+  return samples;
+}
+
+TEST(BinaryFrame, MagnetometerRecordsRoundTripWhenEverySampleHasOne) {
+  // GIVEN samples that all carry a magnetometer reading
+  const std::vector<ImuSample> samples = with_magnetometer(some_samples(4));
+  for (const BinaryPrecision precision : {BinaryPrecision::f64, BinaryPrecision::f32}) {
+    // WHEN encoded: the MAG flag and 80-byte (44 compact) records
+    const std::string frame = encode_binary_frame(3, samples, precision);
+    const bool compact = precision == BinaryPrecision::f32;
+    EXPECT_EQ(frame.size(), kBinaryHeaderBytes + 4 * (compact ? kMagRecordBytesF32 : kMagRecordBytesF64));
+    EXPECT_EQ(frame[6] & kBinaryFlagMag, kBinaryFlagMag);
+    // THEN decoded, every reading is back (exact in f64, float-rounded in f32)
+    Result<SampleBatch> decoded = decode_binary_frame(frame, {});
+    ASSERT_TRUE(decoded.ok()) << decoded.error().message;
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      const ImuSample& s = decoded.value().samples[i];
+      EXPECT_TRUE(s.has_mag);
+      const auto want = [&](double v) { return compact ? static_cast<double>(static_cast<float>(v)) : v; };
+      EXPECT_EQ(s.mag_uT.x, want(samples[i].mag_uT.x));
+      EXPECT_EQ(s.mag_uT.y, want(samples[i].mag_uT.y));
+      EXPECT_EQ(s.mag_uT.z, want(samples[i].mag_uT.z));
+      EXPECT_EQ(s.gyro_radps.z, want(samples[i].gyro_radps.z));
+    }
+  }
+  // AND a frame where one sample has no reading carries none (records stay fixed-size)
+  std::vector<ImuSample> mixed = samples;
+  mixed[2].has_mag = false;
+  const std::string frame = encode_binary_frame(4, mixed);
+  EXPECT_EQ(frame.size(), kBinaryHeaderBytes + 4 * kRecordBytesF64);
+  Result<SampleBatch> decoded = decode_binary_frame(frame, {});
+  ASSERT_TRUE(decoded.ok());
+  EXPECT_FALSE(decoded.value().samples[0].has_mag);
 }
 
 TEST(BinaryFrame, CountLimitsAreCheckedBeforeAnyAllocation) {
@@ -185,6 +227,31 @@ TEST(JsonSamples, RoundTripIsExact) {
   EXPECT_EQ(batch.seq, 9u);
   ASSERT_EQ(batch.samples.size(), samples.size());
   for (std::size_t i = 0; i < samples.size(); ++i) expect_same(batch.samples[i], samples[i]);
+}
+
+TEST(JsonSamples, TenNumberRowsCarryTheMagnetometerAndOtherCountsAreRefused) {
+  // GIVEN a frame whose rows have a magnetometer reading or not
+  std::vector<ImuSample> samples = with_magnetometer(some_samples(3));
+  samples[1].has_mag = false;
+  // WHEN it round-trips: each row keeps what it had, bit for bit
+  Result<ClientMessage> decoded = decode_client_text(encode_samples_json(2, samples), {});
+  ASSERT_TRUE(decoded.ok()) << decoded.error().message;
+  const auto& batch = std::get<SampleBatch>(decoded.value());
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    expect_same(batch.samples[i], samples[i]);
+    EXPECT_EQ(batch.samples[i].has_mag, samples[i].has_mag);
+    if (samples[i].has_mag) {
+      EXPECT_EQ(batch.samples[i].mag_uT.y, samples[i].mag_uT.y);
+    }
+  }
+  // THEN 8 or 11 numbers are a wrong_type error naming the row
+  for (const char* text : {R"({"type":"samples","seq":1,"samples":[[5,0,1,2,3,4,5,6]]})",
+                           R"({"type":"samples","seq":1,"samples":[[5,0,1,2,3,4,5,6,7,8,9]]})"}) {
+    Result<ClientMessage> bad = decode_client_text(text, {});
+    ASSERT_FALSE(bad.ok()) << text;
+    EXPECT_EQ(bad.error().code, ErrorCode::wrong_type);
+    EXPECT_NE(bad.error().message.find("sample 0"), std::string::npos) << bad.error().message;
+  }
 }
 
 TEST(JsonSamples, IntegersAndExponentsAreNumbersToo) {

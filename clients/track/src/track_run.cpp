@@ -33,15 +33,6 @@ struct Input {
   double true_distance_m = 0.0;
 };
 
-// The CSV keeps the field in its own columns; the estimator takes it with each sample.
-void attach_mag(proto::Recording& recording) {
-  if (recording.mag_uT.size() != recording.samples.size()) return;
-  for (std::size_t i = 0; i < recording.samples.size(); ++i) {
-    recording.samples[i].mag_uT = recording.mag_uT[i];
-    recording.samples[i].has_mag = true;
-  }
-}
-
 Input read_input(const TrackOptions& options) {
   Input input;
   if (options.format == InputFormat::pedometer_log) {
@@ -57,7 +48,6 @@ Input read_input(const TrackOptions& options) {
   if (options.resample_hz) {
     input.recording = proto::resample_block_average(input.recording, *options.resample_hz);
   }
-  attach_mag(input.recording);
   return input;
 }
 

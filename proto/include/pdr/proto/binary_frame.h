@@ -17,9 +17,13 @@ namespace pdr::proto {
 inline constexpr std::size_t kBinaryHeaderBytes = 16;
 inline constexpr std::size_t kRecordBytesF64 = 56;  ///< int64 t_us + 6 x float64 (exact)
 inline constexpr std::size_t kRecordBytesF32 = 32;  ///< int64 t_us + 6 x float32 (compact)
+inline constexpr std::size_t kMagRecordBytesF64 = 80;  ///< with kBinaryFlagMag: + mx my mz float64
+inline constexpr std::size_t kMagRecordBytesF32 = 44;  ///< with both flags: + mx my mz float32
 inline constexpr std::uint8_t kBinaryVersion = 1;
 inline constexpr std::uint8_t kBinaryTypeSamples = 1;
 inline constexpr std::uint16_t kBinaryFlagF32 = 0x0001;
+/// Every record also carries a magnetometer reading (mx my mz, microtesla, body axes).
+inline constexpr std::uint16_t kBinaryFlagMag = 0x0002;
 inline constexpr std::array<char, 4> kBinaryMagic{'P', 'D', 'R', 'B'};
 
 enum class BinaryPrecision { f64, f32 };

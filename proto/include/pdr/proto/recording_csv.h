@@ -23,7 +23,7 @@ class RecordingError : public std::runtime_error {
 
 struct Recording {
   std::vector<ImuSample> samples;
-  std::vector<Vec3> mag_uT;       ///< empty, or one per sample
+  std::vector<Vec3> mag_uT;       ///< empty, or one per sample (then also in each sample, has_mag)
   std::vector<Vec3> truth_p_m;    ///< empty, or one per sample
 };
 
