@@ -133,6 +133,17 @@ bool token_to_int64(const NumberToken& token, std::int64_t min, std::int64_t max
   return token.integral && parse_whole(token.text, value) && value >= min && value <= max;
 }
 
+/// `,v,v,...`: one comma-led finite number per element of `values`.
+template <std::size_t N>
+bool read_values(Cursor& cursor, std::array<double, N>& values) {
+  for (double& value : values) {
+    if (!cursor.eat(',')) return false;
+    const std::optional<NumberToken> token = cursor.number();
+    if (!token || !token_to_double(*token, value)) return false;
+  }
+  return true;
+}
+
 /// One row `[t_us,ax,ay,az,gx,gy,gz]` or `[t_us,ax,ay,az,gx,gy,gz,mx,my,mz]`.
 bool read_row(Cursor& cursor, ImuSample& sample) {
   if (!cursor.eat('[')) return false;
@@ -142,20 +153,12 @@ bool read_row(Cursor& cursor, ImuSample& sample) {
     return false;
   }
   std::array<double, kValuesPerRow> v{};
-  for (double& value : v) {
-    if (!cursor.eat(',')) return false;
-    const std::optional<NumberToken> token = cursor.number();
-    if (!token || !token_to_double(*token, value)) return false;
-  }
+  if (!read_values(cursor, v)) return false;
   sample.accel_mps2 = {v[0], v[1], v[2]};
   sample.gyro_radps = {v[3], v[4], v[5]};
   if (cursor.eat(']')) return true;
   std::array<double, kMagValues> m{};
-  for (double& value : m) {
-    if (!cursor.eat(',')) return false;
-    const std::optional<NumberToken> token = cursor.number();
-    if (!token || !token_to_double(*token, value)) return false;
-  }
+  if (!read_values(cursor, m)) return false;
   sample.mag_uT = {m[0], m[1], m[2]};
   sample.has_mag = true;
   return cursor.eat(']');

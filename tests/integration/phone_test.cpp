@@ -83,6 +83,16 @@ nlohmann::json wait_for_session(HttpClient& reader, const std::string& device, c
   return {};
 }
 
+// The poses of a new revision recomputed from the stored samples (the current one is kept).
+std::vector<Pose> reprocessed_poses(HttpClient& rest, const std::string& id) {
+  const HttpResponse again = rest.request("POST", "/v1/sessions/" + id + "/reprocess", "{\"make_current\":false}",
+                                          "application/json");
+  EXPECT_EQ(again.status, 201u) << again.body;
+  if (again.status != 201u) return {};
+  const std::string revision = std::to_string(again.json()["revision"].get<int>());
+  return poses_of(rest.get("/v1/sessions/" + id + "/trajectory?revision=" + revision).json());
+}
+
 TEST(Phone, AHandheldStreamIsPdrTracksHandheldTrajectoryAndReprocessKeepsThePlacement) {
   // GIVEN a server, a simulated hand-held walk and pdr-track's hand-held trajectory for it
   ServerProcess server;
@@ -112,14 +122,8 @@ TEST(Phone, AHandheldStreamIsPdrTracksHandheldTrajectoryAndReprocessKeepsThePlac
   EXPECT_EQ(session["settings"]["step_scale"], 1.1);
   // AND a reprocess with other settings keeps the hand-held estimator (same path, steps rescaled)
   const std::string id = session["id"].get<std::string>();
-  const auto live = poses_of(rest.get("/v1/sessions/" + id + "/trajectory").json());
-  const HttpResponse same = rest.request("POST", "/v1/sessions/" + id + "/reprocess", "{\"make_current\":false}",
-                                         "application/json");
-  ASSERT_EQ(same.status, 201u) << same.body;
-  const auto again = poses_of(
-      rest.get("/v1/sessions/" + id + "/trajectory?revision=" + std::to_string(same.json()["revision"].get<int>()))
-          .json());
-  EXPECT_TRUE(same_trajectory(live, again));
+  EXPECT_TRUE(same_trajectory(poses_of(rest.get("/v1/sessions/" + id + "/trajectory").json()),
+                              reprocessed_poses(rest, id)));
   const HttpResponse scaled = rest.request("POST", "/v1/sessions/" + id + "/reprocess",
                                            "{\"step_scale\":0.9,\"make_current\":false}", "application/json");
   ASSERT_EQ(scaled.status, 201u) << scaled.body;
@@ -192,14 +196,8 @@ TEST_P(PhoneMagnetometer, IsUsedLiveStoredAndExportedSoThatRebuildsAgree) {
     ASSERT_EQ(exported.mag_uT[i].z, with_mag.mag_uT[i].z) << "sample " << i;
   }
   // AND a reprocess from the stored samples gives the live trajectory
-  const auto live = poses_of(rest.get("/v1/sessions/" + id + "/trajectory").json());
-  const HttpResponse again = rest.request("POST", "/v1/sessions/" + id + "/reprocess", "{\"make_current\":false}",
-                                          "application/json");
-  ASSERT_EQ(again.status, 201u) << again.body;
-  const auto rebuilt = poses_of(
-      rest.get("/v1/sessions/" + id + "/trajectory?revision=" + std::to_string(again.json()["revision"].get<int>()))
-          .json());
-  EXPECT_TRUE(same_trajectory(live, rebuilt));
+  EXPECT_TRUE(same_trajectory(poses_of(rest.get("/v1/sessions/" + id + "/trajectory").json()),
+                              reprocessed_poses(rest, id)));
 }
 
 INSTANTIATE_TEST_SUITE_P(Encodings, PhoneMagnetometer, ::testing::Values("json", "binary"));
