@@ -235,10 +235,15 @@ std::string encode_welcome(const Welcome& w) {
   return out;
 }
 
-std::string encode_ack(std::uint32_t seq) {
-  std::string out = "{\"type\":\"ack\",\"seq\":";
+void append_ack(std::string& out, std::uint32_t seq) {
+  out += "{\"type\":\"ack\",\"seq\":";
   put_uint(out, seq);
   out += '}';
+}
+
+std::string encode_ack(std::uint32_t seq) {
+  std::string out;
+  append_ack(out, seq);
   return out;
 }
 

@@ -19,6 +19,7 @@
 #include <boost/asio/buffer.hpp>
 #include <boost/asio/post.hpp>
 #include <boost/beast/core/bind_handler.hpp>
+#include <boost/beast/core/buffers_range.hpp>
 #include <boost/beast/core/role.hpp>
 #include <boost/beast/core/tcp_stream.hpp>
 #include <boost/beast/websocket/teardown.hpp>
@@ -105,9 +106,10 @@ class CorkedStream {
   void write(Handler handler, const ConstBuffers& data) {
     const std::size_t bytes = boost::asio::buffer_size(data);
     if (failed_) return post_completion(std::move(handler), failed_, std::size_t{0});
-    const std::size_t offset = pending_.size();
-    pending_.resize(offset + bytes);
-    boost::asio::buffer_copy(boost::asio::buffer(pending_.data() + offset, bytes), data);
+    // Appended piece by piece: a resize first would zero the bytes it then overwrites.
+    for (const boost::asio::const_buffer piece : boost::beast::buffers_range_ref(data)) {
+      pending_.append(static_cast<const char*>(piece.data()), piece.size());
+    }
     if (pending_.size() > kMaxBufferedBytes) {
       // Enough gathered: it goes out now even while corked, and this write completes when a
       // send has finished (the connection's queue waits meanwhile).

@@ -142,7 +142,8 @@ void WsConnection::do_write() {
   Outgoing& next = queue_.front();
   const std::string* text = next.text.get();
   if (text == nullptr) {
-    ack_text_ = proto::encode_ack(next.ack_seq);
+    ack_text_.clear();  // keeps its capacity: acks are the most frequent message
+    proto::append_ack(ack_text_, next.ack_seq);
     text = &ack_text_;
   }
   ws_.text(true);

@@ -40,6 +40,8 @@ Result<ClientMessage> decode_client_text(std::string_view text, const DecodeLimi
 
 std::string encode_welcome(const Welcome& welcome);
 std::string encode_ack(std::uint32_t seq);
+/// encode_ack into the end of `out` (a reused buffer: one ack per frame, no allocation).
+void append_ack(std::string& out, std::uint32_t seq);
 /// `{"type":"poses","seq":N,"poses":[[t_us,x,y,z,vx,vy,vz,qw,qx,qy,qz,stance],...]}`
 std::string encode_poses(std::uint32_t seq, std::span<const Pose> poses);
 std::string encode_step(std::uint32_t seq, const Step& step);
