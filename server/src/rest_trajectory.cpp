@@ -62,10 +62,7 @@ RestResponse get_trajectory(const RestCall& call, const std::string& id) {
     doc.total_poses = trajectory.total_poses;
     doc.poses = std::move(trajectory.poses);
     if (format == "json") {
-      doc.steps = call.context.database->read_steps(id, trajectory.revision);
-      std::erase_if(doc.steps, [&](const Step& step) {
-        return (query.from_t_us && step.t_us < *query.from_t_us) || (query.to_t_us && step.t_us > *query.to_t_us);
-      });
+      doc.steps = call.context.database->read_steps(id, trajectory.revision, query.from_t_us, query.to_t_us);
     }
   } catch (const storage::StorageError& e) {
     if (e.code() == storage::Errc::not_found) throw ApiError(404, "revision_not_found", e.what());

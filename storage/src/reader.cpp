@@ -113,7 +113,8 @@ ReadConnection::ReadConnection(const std::string& uri, int flags, std::int32_t b
                    " ORDER BY first_t_us DESC LIMIT 1"),
       steps_(db_,
              "SELECT step_index, t_us, x_m, y_m, z_m, length_m FROM steps"
-             " WHERE session_pk = ?1 AND revision = ?2 ORDER BY step_index"),
+             " WHERE session_pk = ?1 AND revision = ?2 AND t_us BETWEEN ?3 AND ?4"
+             " ORDER BY step_index"),
       revisions_(db_,
                  "SELECT r.revision, r.created_unix_us, r.estimator_mode, r.settings_json,"
                  " r.revision = s.revision FROM trajectory_revisions r"
@@ -260,12 +261,16 @@ std::optional<Pose> ReadConnection::latest_pose(const std::string& session_id,
 }
 
 std::vector<Step> ReadConnection::read_steps(const std::string& session_id,
-                                             std::optional<std::int32_t> revision) {
+                                             std::optional<std::int32_t> revision,
+                                             std::optional<std::int64_t> from_t_us,
+                                             std::optional<std::int64_t> to_t_us) {
   ReadTransaction snapshot(db_);
   const SessionKey key = resolve(session_id, revision);
   std::vector<Step> steps;
   auto q = steps_.use();
   q.bind(1, key.pk).bind(2, key.revision);
+  q.bind(3, from_t_us.value_or(std::numeric_limits<std::int64_t>::min()));
+  q.bind(4, to_t_us.value_or(kMaxInt64));
   while (q.step()) {
     Step step;
     step.index = static_cast<std::uint32_t>(q.int64(0));

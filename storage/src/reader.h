@@ -39,8 +39,9 @@ class ReadConnection {
   Trajectory read_trajectory(const TrajectoryQuery& query);
   std::optional<Pose> latest_pose(const std::string& session_id,
                                   std::optional<std::int32_t> revision);
-  std::vector<Step> read_steps(const std::string& session_id,
-                               std::optional<std::int32_t> revision);
+  std::vector<Step> read_steps(const std::string& session_id, std::optional<std::int32_t> revision,
+                               std::optional<std::int64_t> from_t_us,
+                               std::optional<std::int64_t> to_t_us);
   std::vector<RevisionInfo> list_revisions(const std::string& session_id);
   std::optional<TokenInfo> token_by_hash(std::string_view secret_sha256);
   std::vector<TokenInfo> list_tokens();

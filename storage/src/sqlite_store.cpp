@@ -233,8 +233,11 @@ std::optional<Pose> SqliteStoreImpl::latest_pose(const std::string& session_id,
 }
 
 std::vector<Step> SqliteStoreImpl::read_steps(const std::string& session_id,
-                                              std::optional<std::int32_t> revision) const {
-  return with_reader([&](ReadConnection& c) { return c.read_steps(session_id, revision); });
+                                              std::optional<std::int32_t> revision,
+                                              std::optional<std::int64_t> from_t_us,
+                                              std::optional<std::int64_t> to_t_us) const {
+  return with_reader(
+      [&](ReadConnection& c) { return c.read_steps(session_id, revision, from_t_us, to_t_us); });
 }
 
 std::vector<RevisionInfo> SqliteStoreImpl::list_revisions(const std::string& session_id) const {

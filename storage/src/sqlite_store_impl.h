@@ -53,8 +53,9 @@ class SqliteStoreImpl final : public SqliteStore {
   Trajectory read_trajectory(const TrajectoryQuery& query) const override;
   std::optional<Pose> latest_pose(const std::string& session_id,
                                   std::optional<std::int32_t> revision) const override;
-  std::vector<Step> read_steps(const std::string& session_id,
-                               std::optional<std::int32_t> revision) const override;
+  std::vector<Step> read_steps(const std::string& session_id, std::optional<std::int32_t> revision,
+                               std::optional<std::int64_t> from_t_us,
+                               std::optional<std::int64_t> to_t_us) const override;
   std::vector<RevisionInfo> list_revisions(const std::string& session_id) const override;
   std::optional<TokenInfo> authenticate(std::string_view secret) const override;
   std::vector<TokenInfo> list_tokens() const override;

@@ -315,6 +315,11 @@ TEST(StorageStore, ResentPosesAndStepsAreDropped) {
   EXPECT_EQ(steps[0].length_m, 0.71);
   EXPECT_EQ(steps[1].index, 2u);
   EXPECT_EQ(steps[0].p_nav_m.x, 0.7);
+  // A time range keeps the steps within it, bounds included
+  EXPECT_EQ(store->read_steps("s1", {}, 6, {}).size(), 1u);
+  EXPECT_EQ(store->read_steps("s1", {}, {}, 5).size(), 1u);
+  EXPECT_EQ(store->read_steps("s1", {}, 5, 9).size(), 2u);
+  EXPECT_TRUE(store->read_steps("s1", {}, 6, 8).empty());
 }
 
 TEST(StorageStore, ReprocessingCreatesANewRevisionAndKeepsTheOld) {

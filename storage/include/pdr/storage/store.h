@@ -101,8 +101,12 @@ class Store {
   virtual Trajectory read_trajectory(const TrajectoryQuery& query) const = 0;
   virtual std::optional<Pose> latest_pose(const std::string& session_id,
                                           std::optional<std::int32_t> revision = {}) const = 0;
+  /// Steps in index order; with bounds, only those with from_t_us <= t_us <= to_t_us (device
+  /// clock, microseconds, as TrajectoryQuery's).
   virtual std::vector<Step> read_steps(const std::string& session_id,
-                                       std::optional<std::int32_t> revision = {}) const = 0;
+                                       std::optional<std::int32_t> revision = {},
+                                       std::optional<std::int64_t> from_t_us = {},
+                                       std::optional<std::int64_t> to_t_us = {}) const = 0;
   virtual std::vector<RevisionInfo> list_revisions(const std::string& session_id) const = 0;
   /// The token's record if `secret` is a live (not revoked) token, else nullopt.
   virtual std::optional<TokenInfo> authenticate(std::string_view secret) const = 0;
