@@ -101,9 +101,17 @@ void SessionState::run_estimator(FrameOutput& out) {
   std::size_t nonfinite = 0;
   std::size_t backwards = 0;
   std::size_t gaps = 0;
-  for (const ImuSample& sample : out.samples) {
+  std::size_t bad_mag = 0;
+  for (ImuSample& sample : out.samples) {
     // A magnetometer reading, where the device sends one, is used (hand-held heading) and stored
-    // with the sample, so a restart's rebuild and a reprocess see it too.
+    // with the sample, so a restart's rebuild and a reprocess see it too. A non-finite one is
+    // no reading: the sample keeps its motion, and nothing non-finite is stored or exported.
+    if (sample.has_mag && !(std::isfinite(sample.mag_uT.x) && std::isfinite(sample.mag_uT.y) &&
+                            std::isfinite(sample.mag_uT.z))) {
+      sample.has_mag = false;
+      sample.mag_uT = {};
+      ++bad_mag;
+    }
     const EstimatorOutput result = estimator_.update(sample);
     nonfinite += result.status == SampleStatus::rejected_nonfinite;
     backwards += result.status == SampleStatus::rejected_time_backwards;
@@ -124,6 +132,10 @@ void SessionState::run_estimator(FrameOutput& out) {
   if (nonfinite > 0) {
     out.warnings.push_back({proto::ErrorCode::sample_nonfinite,
                             count_text(nonfinite, "with NaN or infinity ignored")});
+  }
+  if (bad_mag > 0) {
+    out.warnings.push_back({proto::ErrorCode::sample_nonfinite,
+                            count_text(bad_mag, "with a NaN or infinite magnetometer reading kept without it")});
   }
   if (backwards > 0) {
     out.warnings.push_back({proto::ErrorCode::time_backwards,

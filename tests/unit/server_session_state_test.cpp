@@ -180,6 +180,28 @@ TEST(SessionState, BadSamplesGiveOneWarningPerCodeAndFrame) {
   EXPECT_TRUE(state.apply(frame(2, samples, 10, 10)).warnings.empty());
 }
 
+TEST(SessionState, ANonFiniteMagnetometerReadingIsDroppedButItsSampleIsKept) {
+  SessionState state(params(0));
+  auto samples = walk(10);
+  for (ImuSample& s : samples) {
+    s.mag_uT = {20.0, 3.0, -40.0};
+    s.has_mag = true;
+  }
+  samples[2].mag_uT.y = std::numeric_limits<double>::quiet_NaN();
+  samples[5].mag_uT.z = -std::numeric_limits<double>::infinity();
+  const auto out = state.apply(frame(1, samples, 0, 10));
+  ASSERT_EQ(out.kind, SessionState::FrameKind::applied);
+  ASSERT_EQ(out.warnings.size(), 1u);
+  EXPECT_EQ(out.warnings[0].code, proto::ErrorCode::sample_nonfinite);
+  EXPECT_NE(out.warnings[0].message.find("2 samples"), std::string::npos) << out.warnings[0].message;
+  // What is stored: every sample, the two without their reading, nothing non-finite
+  ASSERT_EQ(out.samples.size(), 10u);
+  for (std::size_t i = 0; i < out.samples.size(); ++i) {
+    EXPECT_EQ(out.samples[i].has_mag, i != 2 && i != 5) << i;
+    EXPECT_TRUE(std::isfinite(out.samples[i].mag_uT.y) && std::isfinite(out.samples[i].mag_uT.z)) << i;
+  }
+}
+
 TEST(SessionState, RateMismatchIsReportedOnceAfterTwoSeconds) {
   SessionState state(params(10));
   std::vector<ImuSample> slow;
