@@ -2,7 +2,8 @@
 // the device is really still, then take the mean gyro as the bias and the mean specific force as
 // the gravity direction (initial roll/pitch) and magnitude. The paper averages the first second
 // blindly; a foot that moves in that second would turn the motion into a wrong bias. If walking
-// starts before a still window came, tracking starts there without a bias (reported as such).
+// starts before a still window came, tracking starts there without a bias (reported as such),
+// from the attitude at the end of the last window (its rotation taken out of the mean).
 #pragma once
 
 #include <deque>
