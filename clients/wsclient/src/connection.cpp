@@ -30,16 +30,17 @@ enum class State { idle, connecting, open, closing, closed };
 }  // namespace
 
 struct Connection::Impl : std::enable_shared_from_this<Impl> {
-  Impl(asio::io_context& io, ConnectOptions connect_options, Events connection_events)
+  Impl(asio::any_io_executor connection_executor, ConnectOptions connect_options,
+       Events connection_events)
       : options(std::move(connect_options)),
         events(std::move(connection_events)),
-        strand(asio::make_strand(io)),
-        resolver(strand),
-        ws(strand) {}
+        executor(std::move(connection_executor)),
+        resolver(executor),
+        ws(executor) {}
 
   ConnectOptions options;
   Events events;
-  asio::strand<asio::io_context::executor_type> strand;
+  asio::any_io_executor executor;  // a strand of its own, or the caller's serial executor
   tcp::resolver resolver;
   websocket::stream<beast::tcp_stream> ws;
   beast::flat_buffer read_buffer;
@@ -208,7 +209,10 @@ void Connection::Impl::finish(error_code ec) {
 }
 
 Connection::Connection(asio::io_context& io, ConnectOptions options, Events events)
-    : impl_(std::make_shared<Impl>(io, std::move(options), std::move(events))) {}
+    : Connection(asio::make_strand(io), std::move(options), std::move(events)) {}
+
+Connection::Connection(asio::any_io_executor executor, ConnectOptions options, Events events)
+    : impl_(std::make_shared<Impl>(std::move(executor), std::move(options), std::move(events))) {}
 
 Connection::~Connection() {
   if (!impl_) return;
@@ -240,6 +244,6 @@ void Connection::drop() { impl_->drop(); }
 bool Connection::is_open() const { return impl_->state == State::open; }
 std::size_t Connection::queued_writes() const { return impl_->queue.size(); }
 std::uint64_t Connection::bytes_sent() const { return impl_->bytes_sent; }
-asio::any_io_executor Connection::executor() const { return impl_->strand; }
+asio::any_io_executor Connection::executor() const { return impl_->executor; }
 
 }  // namespace pdr::wsclient

@@ -6,10 +6,12 @@
 // shows up as backpressure, not as growth). Events::on_closed is called exactly once, whatever
 // ended the connection (failed connect or upgrade, peer close, error, drop()).
 //
-// Thread safety: each connection runs on its own strand of the io_context. Call start(),
-// send(), close() and drop() on that strand: from the connection's own handlers, from work
-// bound to executor(), or from the only thread running the io_context. The handlers in Events
-// run on the strand. Beast stays out of this header: only src/ includes it.
+// Thread safety: each connection runs on its own strand of the io_context, or on the executor
+// it was given (whose handlers the caller keeps serial: an io_context run by one thread, or a
+// strand shared by several connections). Call start(), send(), close() and drop() on that
+// executor: from the connection's own handlers, from work bound to executor(), or from the only
+// thread running the io_context. The handlers in Events run on it. Beast stays out of this
+// header: only src/ includes it.
 #pragma once
 
 #include <chrono>
@@ -66,6 +68,10 @@ class Connection {
  public:
   /// The connection gets a new strand on `io`. Nothing happens until start().
   Connection(boost::asio::io_context& io, ConnectOptions options, Events events);
+  /// The connection runs on `executor` as it is: no strand of its own (a load generator puts
+  /// thousands of connections on one single-threaded io_context, where a strand each is pure
+  /// overhead).
+  Connection(boost::asio::any_io_executor executor, ConnectOptions options, Events events);
   /// Drops the socket if still open. Handlers already queued still run on the io_context, so
   /// whatever Events refers to must outlive the io_context's run (or the io_context itself).
   ~Connection();
@@ -88,7 +94,7 @@ class Connection {
   bool is_open() const;              ///< upgraded and not closing
   std::size_t queued_writes() const; ///< messages waiting, including the one in flight
   std::uint64_t bytes_sent() const;  ///< payload bytes of completed writes
-  boost::asio::any_io_executor executor() const;  ///< the connection's strand
+  boost::asio::any_io_executor executor() const;  ///< the connection's strand or executor
 
   struct Impl;
 
