@@ -2,6 +2,7 @@
 add_library(pdr_loadgen
   src/loadgen_options.cpp
   src/device.cpp
+  src/pacer.cpp
   src/stats.cpp
   src/hot_messages.cpp
   src/loadgen_run.cpp

@@ -43,10 +43,12 @@ std::string hello_text(const LoadPlan& plan, std::uint32_t index) {
 
 void set_thread_histogram(LatencyHistogram* histogram) { t_histogram = histogram; }
 
-Device::Device(boost::asio::io_context& io, const LoadPlan& plan, std::uint32_t index)
+Device::Device(boost::asio::io_context& io, Pacer& pacer, const LoadPlan& plan,
+               std::uint32_t index)
     : plan_(plan),
+      pacer_(pacer),
       index_(index),
-      connection_(io, connect_options(plan),
+      connection_(io.get_executor(), connect_options(plan),
                   wsclient::Events{
                       [this] { on_open(); },
                       [this](std::string_view payload, bool binary) { on_message(payload, binary); },
@@ -54,7 +56,9 @@ Device::Device(boost::asio::io_context& io, const LoadPlan& plan, std::uint32_t 
                   }),
       timer_(connection_.executor()),
       frame_(plan.batch),
-      sent_at_(kSendTimeRing),
+      // Left unwritten: a device touches only the slots of the frames it sends (32 KiB each,
+      // zeroing them was most of the start-up cost at thousands of devices).
+      sent_at_(std::make_unique_for_overwrite<Clock::rep[]>(kSendTimeRing)),
       period_(std::chrono::duration_cast<Clock::duration>(
           std::chrono::duration<double>(plan.batch / plan.rate_hz))),
       // Devices replay the same walk from different places, so their motion differs.
@@ -69,8 +73,11 @@ void Device::on_open() { connection_.send(hello_text(plan_, index_), false); }
 void Device::on_message(std::string_view payload, bool binary) {
   if (binary) return;  // v1 servers send text only
   if (const std::optional<HotMessage> hot = scan_hot_message(payload)) {
-    if (hot->kind == HotMessage::Kind::ack) return on_ack(hot->seq);
-    return on_poses(hot->seq, hot->pose_count);
+    switch (hot->kind) {
+      case HotMessage::Kind::ack: return on_ack(hot->seq);
+      case HotMessage::Kind::poses: return on_poses(hot->seq, hot->pose_count);
+      case HotMessage::Kind::step: return;  // steps are not counted
+    }
   }
   on_text(payload);
 }
@@ -85,7 +92,7 @@ void Device::on_text(std::string_view payload) {
     streaming_ = true;
     next_due_ = now + period_;
     stream_end_ = now + std::chrono::duration_cast<Clock::duration>(plan_.stream_duration);
-    schedule_tick();
+    pacer_.add(*this, plan_.idle ? stream_end_ : next_due_);
   } else if (const auto* error = std::get_if<proto::ErrorMessage>(&message)) {
     plan_.counters->count_error(error->code);
   } else if (const auto* ack = std::get_if<proto::Ack>(&message)) {
@@ -109,29 +116,25 @@ void Device::on_ack(std::uint32_t seq) {
 
 void Device::on_poses(std::uint32_t seq, std::uint32_t count) {
   plan_.counters->poses_received.fetch_add(count, std::memory_order_relaxed);
-  const bool timed = seq <= last_sent_seq_ && last_sent_seq_ - seq < kSendTimeRing;
+  // Only frames we sent have a send time (seq 0 is no frame: its slot was never written).
+  const bool timed = seq >= 1 && seq <= last_sent_seq_ && last_sent_seq_ - seq < kSendTimeRing;
   if (!timed || !t_histogram || !plan_.measuring->load(std::memory_order_relaxed)) return;
-  t_histogram->record(Clock::now() - sent_at_[seq % kSendTimeRing]);
+  const Clock::time_point sent_at(Clock::duration(sent_at_[seq % kSendTimeRing]));
+  t_histogram->record(Clock::now() - sent_at);
 }
 
-void Device::schedule_tick() {
-  timer_.expires_at(next_due_);
-  timer_.async_wait([this](boost::system::error_code ec) {
-    if (!ec) on_tick();
-  });
-}
-
-void Device::on_tick() {
-  if (done_ || !connection_.is_open()) return;
-  const Clock::time_point now = Clock::now();
+std::optional<Device::Clock::time_point> Device::on_due(Clock::time_point now) {
+  if (done_ || !connection_.is_open()) return std::nullopt;
   if (now >= stream_end_) {
     streaming_ = false;
-    return maybe_end();
+    maybe_end();
+    return std::nullopt;
   }
+  if (plan_.idle) return stream_end_;  // nothing to send: wake once, to end
   if (now - next_due_ > period_) plan_.counters->frames_late.fetch_add(1, std::memory_order_relaxed);
-  if (!plan_.idle) send_frame();
+  send_frame();
   next_due_ += period_;
-  schedule_tick();
+  return next_due_;
 }
 
 void Device::send_frame() {
@@ -142,18 +145,22 @@ void Device::send_frame() {
     ++sample_index_;
   }
   const std::uint32_t seq = last_sent_seq_ + 1;
-  std::string payload =
-      plan_.binary ? proto::encode_binary_frame(seq, frame_,
-                                                plan_.compact ? proto::BinaryPrecision::f32
-                                                              : proto::BinaryPrecision::f64)
-                   : proto::encode_samples_json(seq, frame_);
-  if (!connection_.send(std::move(payload), plan_.binary)) {
+  if (!frame_bytes_ || frame_bytes_.use_count() > 1) frame_bytes_ = std::make_shared<std::string>();
+  frame_bytes_->clear();
+  if (plan_.binary) {
+    proto::append_binary_frame(*frame_bytes_, seq, frame_,
+                               plan_.compact ? proto::BinaryPrecision::f32
+                                             : proto::BinaryPrecision::f64);
+  } else {
+    proto::append_samples_json(*frame_bytes_, seq, frame_);
+  }
+  if (!connection_.send(frame_bytes_, plan_.binary)) {
     // The samples are lost (a time gap for the server), the sequence stays contiguous.
     plan_.counters->frames_refused.fetch_add(1, std::memory_order_relaxed);
     return;
   }
   last_sent_seq_ = seq;
-  sent_at_[seq % kSendTimeRing] = Clock::now();
+  sent_at_[seq % kSendTimeRing] = Clock::now().time_since_epoch().count();
   plan_.counters->frames_sent.fetch_add(1, std::memory_order_relaxed);
   plan_.counters->samples_sent.fetch_add(plan_.batch, std::memory_order_relaxed);
 }

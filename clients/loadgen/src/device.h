@@ -1,13 +1,15 @@
-// One simulated device of the load test: hello, a frame every batch period (real-time paced on
-// its connection's strand), acks and poses counted, then `end` and the server's close.
+// One simulated device of the load test: hello, a frame every batch period (real-time paced by
+// its thread's Pacer), acks and poses counted, then `end` and the server's close.
 //
-// Thread safety: every member runs on the connection's strand; start() posts onto it.
+// Thread safety: a device, its connection and its Pacer run on one io_context that a single
+// thread runs (no strand: nothing else touches them); start() posts onto it.
 #pragma once
 
 #include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,6 +17,7 @@
 
 #include "pdr/core/types.h"
 #include "pdr/wsclient/connection.h"
+#include "pacer.h"
 #include "stats.h"
 
 namespace boost::asio {
@@ -46,8 +49,13 @@ void set_thread_histogram(LatencyHistogram* histogram);
 
 class Device {
  public:
-  Device(boost::asio::io_context& io, const LoadPlan& plan, std::uint32_t index);
+  /// `io` is run by one thread; `pacer` runs on it too.
+  Device(boost::asio::io_context& io, Pacer& pacer, const LoadPlan& plan, std::uint32_t index);
   void start();  ///< from any thread
+  /// From the Pacer once the next frame is due: sends it; returns when the next one is due,
+  /// nothing once streaming is over (or the connection is gone).
+  std::optional<std::chrono::steady_clock::time_point> on_due(
+      std::chrono::steady_clock::time_point now);
 
  private:
   using Clock = std::chrono::steady_clock;
@@ -59,18 +67,21 @@ class Device {
   void on_ack(std::uint32_t seq);
   void on_poses(std::uint32_t seq, std::uint32_t count);
   void on_closed(const wsclient::CloseInfo& info);
-  void schedule_tick();
-  void on_tick();
   void send_frame();
   void maybe_end();
   void finish();
 
   const LoadPlan& plan_;
+  Pacer& pacer_;
   std::uint32_t index_;
   wsclient::Connection connection_;
-  boost::asio::steady_timer timer_;
+  boost::asio::steady_timer timer_;  // drain and close deadlines only (frames: pacer_)
   std::vector<ImuSample> frame_;    // reused: one frame's samples
-  std::vector<Clock::time_point> sent_at_;  // by seq % kSendTimeRing
+  // One frame's bytes, reused once the connection has written them (use_count 1: only we hold
+  // it), so a frame costs no allocation while the server keeps up.
+  std::shared_ptr<std::string> frame_bytes_;
+  // Send times by seq % kSendTimeRing, as Clock ticks (a time_point would be zeroed on creation).
+  std::unique_ptr<Clock::rep[]> sent_at_;
   Clock::duration period_{};
   Clock::time_point next_due_{};
   Clock::time_point stream_end_{};

@@ -9,6 +9,7 @@ namespace {
 
 constexpr std::string_view kAckPrefix = R"({"type":"ack","seq":)";
 constexpr std::string_view kPosesPrefix = R"({"type":"poses","seq":)";
+constexpr std::string_view kStepPrefix = R"({"type":"step","seq":)";
 
 std::optional<std::uint32_t> leading_seq(std::string_view text) {
   std::uint32_t seq = 0;
@@ -28,6 +29,9 @@ std::optional<HotMessage> scan_hot_message(std::string_view text) {
   } else if (text.starts_with(kPosesPrefix)) {
     message.kind = HotMessage::Kind::poses;
     rest = text.substr(kPosesPrefix.size());
+  } else if (text.starts_with(kStepPrefix)) {
+    message.kind = HotMessage::Kind::step;
+    rest = text.substr(kStepPrefix.size());
   } else {
     return std::nullopt;
   }

@@ -22,6 +22,11 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using Seconds = std::chrono::duration<double>;
 
+// Frames due within this of each other leave on one wakeup of their thread's Pacer. Longer
+// ticks save a little more loadgen CPU but send bigger bursts, which the server then queues
+// (2 ms raised the median latency at 1,000 sessions; 5 ms doubled it).
+constexpr Clock::duration kPacingTick = std::chrono::milliseconds(1);
+
 // Every connection is a file descriptor: 10,000 sessions need more than the usual 1024.
 std::uint64_t raise_open_file_limit() {
   rlimit limit{};
@@ -193,24 +198,35 @@ int load(const LoadOptions& options, std::ostream& out, std::ostream& err) {
   const Clock::time_point t0 = Clock::now();
   plan.drain_deadline = t0 + to_duration(options.ramp_s + options.duration_s + options.drain_s);
 
-  boost::asio::io_context io(static_cast<int>(options.threads));
-  auto work = boost::asio::make_work_guard(io);
+  // One io_context per I/O thread, each run by that thread alone: a device, its connection
+  // and its thread's Pacer never run concurrently, so they need no strand.
+  using Work = boost::asio::executor_work_guard<boost::asio::io_context::executor_type>;
+  std::vector<std::unique_ptr<boost::asio::io_context>> ios;
+  std::vector<Work> work;
+  std::vector<std::unique_ptr<Pacer>> pacers;
+  for (std::uint32_t i = 0; i < options.threads; ++i) {
+    ios.push_back(std::make_unique<boost::asio::io_context>(1));
+    work.push_back(boost::asio::make_work_guard(*ios.back()));
+    pacers.push_back(std::make_unique<Pacer>(ios.back()->get_executor(), kPacingTick));
+  }
   std::vector<LatencyHistogram> histograms(options.threads);
   std::vector<std::unique_ptr<Device>> devices;
   devices.reserve(options.sessions);
   for (std::uint32_t i = 0; i < options.sessions; ++i) {
-    devices.push_back(std::make_unique<Device>(io, plan, i));
+    const std::uint32_t thread = i % options.threads;
+    devices.push_back(std::make_unique<Device>(*ios[thread], *pacers[thread], plan, i));
   }
   std::vector<std::thread> threads;
   for (std::uint32_t i = 0; i < options.threads; ++i) {
-    threads.emplace_back([&io, histogram = &histograms[i]] {
+    threads.emplace_back([io = ios[i].get(), histogram = &histograms[i]] {
       set_thread_histogram(histogram);
-      io.run();
+      io->run();
     });
   }
   drive(options, devices, state, t0, err);
-  work.reset();
-  io.stop();  // whatever is still open after the give-up time is abandoned
+  work.clear();
+  // Whatever is still open after the give-up time is abandoned.
+  for (const auto& io : ios) io->stop();
   for (std::thread& thread : threads) thread.join();
 
   LatencyHistogram latency;
