@@ -6,7 +6,9 @@
 # one in the same script, each run against a fresh server.
 #   tests/bench/frame_cost.sh [BUILD_DIR]      (default: build/release)
 # Environment: RUNS (3), DURATION_S (10), SESSIONS (1000), STORAGES ("memory sqlite"),
-#   SERVER_ARGS, LOADGEN_ARGS.
+#   SERVER_ARGS, LOADGEN_ARGS, LOADGEN_EXE (the loadgen to measure; default BUILD_DIR's),
+#   BASELINE_LOADGEN (another pdr-loadgen binary: its runs interleave with LOADGEN_EXE's against
+#   the same server build, and a ratio line follows each storage).
 set -euo pipefail
 
 build_dir=${1:-build/release}
@@ -14,36 +16,74 @@ runs=${RUNS:-3}
 duration_s=${DURATION_S:-10}
 sessions=${SESSIONS:-1000}
 storages=${STORAGES:-"memory sqlite"}
+baseline_exe=${BASELINE_LOADGEN:-}
 # shellcheck source=tests/bench/bench_server.sh
 source "$(dirname "${BASH_SOURCE[0]}")/bench_server.sh"
 bench_init frame_cost.sh "$build_dir" pdr-frame-cost
+if [[ -n $baseline_exe && ! -x $baseline_exe ]]; then
+  echo "frame_cost.sh: BASELINE_LOADGEN=$baseline_exe is not an executable" >&2
+  exit 2
+fi
 
 ticks_per_s=$(getconf CLK_TCK)
 # cpu_ticks PID: user + system clock ticks of a process so far (all its threads).
 cpu_ticks() { awk '{print $14 + $15}' "/proc/$1/stat"; }
 
+# measure NAME EXE STORAGE RUN: one run against a fresh server; appends a line
+# "server_us loadgen_us accepted p99" to $work/NAME-STORAGE.runs.
+measure() {
+  local name=$1 exe=$2 storage=$3 run=$4
+  start_server --storage "$storage"
+  local before after report=$work/$name-$storage-$run.txt
+  before=$(cpu_ticks "$server_pid")
+  # shellcheck disable=SC2086
+  /usr/bin/time -f '%U %S' -o "$work/loadgen-time" "$exe" --server "ws://127.0.0.1:$port" \
+    --token bench --sessions "$sessions" --rate-hz 100 --batch 10 --encoding binary \
+    --duration-s "$duration_s" ${LOADGEN_ARGS:-} >"$report" 2>"$work/$name-$storage-$run.err" || true
+  after=$(cpu_ticks "$server_pid")
+  stop_server
+  local frames user_s sys_s
+  frames=$(value frames_sent "$report")
+  read -r user_s sys_s <"$work/loadgen-time"
+  awk -v t=$((after - before)) -v hz="$ticks_per_s" -v f="$frames" -v u="$user_s" -v s="$sys_s" \
+    -v a="$(value accepted_samples_per_s "$report")" -v p="$(value latency_ms_p99 "$report")" \
+    'BEGIN {printf "%.1f %.1f %s %s\n", t / hz * 1e6 / f, (u + s) * 1e6 / f, a, p}' \
+    >>"$work/$name-$storage.runs"
+}
+
+# column_median NAME STORAGE COLUMN: the median of one column of NAME-STORAGE's runs.
+column_median() {
+  local values
+  mapfile -t values < <(awk -v c="$3" '{print $c}' "$work/$1-$2.runs")
+  median "${values[@]}"
+}
+
+# report LABEL NAME STORAGE: one line of medians.
+report() {
+  printf '%-16s server_us_per_frame=%-6s loadgen_us_per_frame=%-6s accepted_samples_per_s=%-9s (target %s) p99_ms=%s\n' \
+    "$1" "$(column_median "$2" "$3" 1)" "$(column_median "$2" "$3" 2)" "$(column_median "$2" "$3" 3)" \
+    "$((sessions * 100))" "$(column_median "$2" "$3" 4)"
+}
+
+# ratio STORAGE COLUMN: median of the new runs over median of the baseline runs.
+ratio() {
+  awk -v n="$(column_median new "$1" "$2")" -v o="$(column_median old "$1" "$2")" 'BEGIN {printf "%.2f", n / o}'
+}
+
 echo "pdr frame cost: $sessions sessions (${LOADGEN_ARGS:-binary}), 100 Hz, 10 samples/frame, ${duration_s} s, $runs runs (medians)"
 echo "machine: $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg)"
+[[ -z $baseline_exe ]] || echo "loadgen: $loadgen_exe against baseline $baseline_exe (runs interleaved)"
 for storage in $storages; do
-  server_us=() loadgen_us=() accepted=() p99=()
   for run in $(seq 1 "$runs"); do
-    start_server --storage "$storage"
-    before=$(cpu_ticks "$server_pid")
-    report=$work/$storage-$run.txt
-    # shellcheck disable=SC2086
-    /usr/bin/time -f '%U %S' -o "$work/loadgen-time" "$loadgen_exe" --server "ws://127.0.0.1:$port" \
-      --token bench --sessions "$sessions" --rate-hz 100 --batch 10 --encoding binary \
-      --duration-s "$duration_s" ${LOADGEN_ARGS:-} >"$report" 2>"$work/$storage-$run.err" || true
-    after=$(cpu_ticks "$server_pid")
-    stop_server
-    frames=$(value frames_sent "$report")
-    read -r user_s sys_s <"$work/loadgen-time"
-    server_us+=("$(awk -v t=$((after - before)) -v hz="$ticks_per_s" -v f="$frames" 'BEGIN {printf "%.1f", t / hz * 1e6 / f}')")
-    loadgen_us+=("$(awk -v u="$user_s" -v s="$sys_s" -v f="$frames" 'BEGIN {printf "%.1f", (u + s) * 1e6 / f}')")
-    accepted+=("$(value accepted_samples_per_s "$report")")
-    p99+=("$(value latency_ms_p99 "$report")")
+    [[ -z $baseline_exe ]] || measure old "$baseline_exe" "$storage" "$run"
+    measure new "$loadgen_exe" "$storage" "$run"
   done
-  printf '%-7s server_us_per_frame=%-6s loadgen_us_per_frame=%-6s accepted_samples_per_s=%-9s (target %s) p99_ms=%s\n' \
-    "$storage" "$(median "${server_us[@]}")" "$(median "${loadgen_us[@]}")" "$(median "${accepted[@]}")" \
-    "$((sessions * 100))" "$(median "${p99[@]}")"
+  if [[ -z $baseline_exe ]]; then
+    report "$storage" new "$storage"
+    continue
+  fi
+  report "$storage baseline" old "$storage"
+  report "$storage" new "$storage"
+  printf '%-16s loadgen_us_per_frame new/baseline=%s server_us_per_frame new/baseline=%s\n' \
+    "$storage ratio" "$(ratio "$storage" 2)" "$(ratio "$storage" 1)"
 done

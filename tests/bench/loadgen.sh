@@ -4,7 +4,7 @@
 # Environment (session counts are lists; "" skips a scenario): RUNS (3), DURATION_S (30),
 #   BINARY_SESSIONS ("5000 10000"), JSON_SESSIONS (2000),
 #   LATENCY_SESSIONS (2500), MEMORY_SESSIONS (2000; "" skips), SERVER_ARGS (extra pdr-server
-#   flags), LOADGEN_ARGS (extra flags).
+#   flags), LOADGEN_ARGS (extra flags), LOADGEN_EXE (another pdr-loadgen binary to drive the load).
 # Each scenario runs RUNS times against a fresh server; the medians are printed. A run is
 # "sustained" when every session opened and ended, nothing was refused or left unacknowledged,
 # no error came back, and the accepted rate is within 1 % of sessions x 100 Hz.
