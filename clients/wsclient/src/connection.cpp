@@ -120,8 +120,12 @@ void Connection::Impl::on_connect(error_code ec) {
 
 void Connection::Impl::on_handshake(error_code ec) {
   if (ec) {
-    info.http_status = upgrade_response.result_int() == 101 ? 0 : upgrade_response.result_int();
-    info.http_body = upgrade_response.body();
+    // Only a refusal carries a status: when no response came (a timeout, a reset), Beast's
+    // preset 500 is not the server's answer.
+    if (ec == websocket::error::upgrade_declined) {
+      info.http_status = upgrade_response.result_int();
+      info.http_body = upgrade_response.body();
+    }
     return finish(ec);
   }
   if (state != State::connecting) return;
