@@ -1,6 +1,5 @@
 #include "pdr/core/estimator.h"
 
-#include <cmath>
 #include <optional>
 
 #include "calibration.h"
@@ -34,10 +33,6 @@ const char* to_string(SampleStatus status) {
   return "unknown";
 }
 
-namespace {
-bool finite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
-}  // namespace
-
 struct Estimator::Impl {
   explicit Impl(const EstimatorSettings& s) : settings(s), calibration(s.calibration) {}
 
@@ -61,7 +56,7 @@ struct Estimator::Impl {
 };
 
 EstimatorOutput Estimator::Impl::update(const ImuSample& sample) {
-  if (!finite(sample.accel_mps2) || !finite(sample.gyro_radps)) {
+  if (!is_finite(sample.accel_mps2) || !is_finite(sample.gyro_radps)) {
     ++diagnostics.samples_rejected;
     return {SampleStatus::rejected_nonfinite,
             pose(have_previous ? previous.t_us : sample.t_us, false), std::nullopt};

@@ -1,7 +1,6 @@
 #include "handheld_tracker.h"
 
 #include <algorithm>
-#include <cmath>
 
 #include "rotation.h"
 
@@ -42,8 +41,7 @@ void HandheldTracker::update(const ImuSample& sample, EstimatorOutput& out) {
     // Trapezoidal rate over the interval, as in the foot-mounted mechanisation.
     const Eigen::Vector3d rate_radps =
         have_previous_ ? Eigen::Vector3d(0.5 * (gyro_radps + previous_gyro_radps_)) : gyro_radps;
-    const bool has_mag = sample.has_mag && std::isfinite(sample.mag_uT.x) &&
-                         std::isfinite(sample.mag_uT.y) && std::isfinite(sample.mag_uT.z);
+    const bool has_mag = sample.has_mag && is_finite(sample.mag_uT);
     attitude_.update(rate_radps, accel_mps2, has_mag, to_eigen(sample.mag_uT), tick.dt_s);
   }
   previous_gyro_radps_ = gyro_radps;

@@ -106,8 +106,7 @@ void SessionState::run_estimator(FrameOutput& out) {
     // A magnetometer reading, where the device sends one, is used (hand-held heading) and stored
     // with the sample, so a restart's rebuild and a reprocess see it too. A non-finite one is
     // no reading: the sample keeps its motion, and nothing non-finite is stored or exported.
-    if (sample.has_mag && !(std::isfinite(sample.mag_uT.x) && std::isfinite(sample.mag_uT.y) &&
-                            std::isfinite(sample.mag_uT.z))) {
+    if (sample.has_mag && !is_finite(sample.mag_uT)) {
       sample.has_mag = false;
       sample.mag_uT = {};
       ++bad_mag;

@@ -11,6 +11,7 @@
 //   given in body axes into navigation axes: v_nav = q * v_body * q^-1.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 
 namespace pdr {
@@ -20,6 +21,11 @@ struct Vec3 {
   double y = 0.0;
   double z = 0.0;
 };
+
+/// No NaN or infinity in any component.
+inline bool is_finite(const Vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 struct Quat {
   double w = 1.0;
