@@ -138,7 +138,7 @@ void DeviceConnection::handle_hello(const proto::Hello& hello) {
   if (closing() || !hello.session_id) return;  // find_or_create sent the error
   // Not in memory: the server restarted; rebuild it from storage off the network threads.
   state_ = State::attaching;
-  restore_session(context(), hello, [self = self()](std::shared_ptr<Session> restored,
+  restore_session(context(), io_context_of(executor()), hello, [self = self()](std::shared_ptr<Session> restored,
                                                      std::optional<proto::Error> failure) {
     self->post([self, restored = std::move(restored), failure = std::move(failure)]() mutable {
       if (self->finished() || self->closing()) return;
@@ -157,7 +157,7 @@ void DeviceConnection::attach_to(std::shared_ptr<Session> session, bool resumed)
 
 std::shared_ptr<Session> DeviceConnection::find_or_create(const proto::Hello& hello) {
   if (!hello.session_id) {
-    auto session = context().registry.create(context(), hello);
+    auto session = context().registry.create(context(), io_context_of(executor()), hello);
     if (!session) send_fatal(proto::ErrorCode::too_many_sessions, "the server has the most sessions it allows");
     return session;
   }

@@ -83,9 +83,19 @@ class ConnectionSet {
   std::unordered_map<Closable*, std::weak_ptr<Closable>> connections_;
 };
 
-/// Everything a connection or session needs from the server. Lives as long as the io_context.
+/// The io_context an executor of ours belongs to (a connection's strand, a socket's executor).
+inline asio::io_context& io_context_of(const asio::any_io_executor& executor) {
+  return static_cast<asio::io_context&>(asio::query(executor, asio::execution::context));
+}
+
+/// Everything a connection or session needs from the server. Lives as long as the io_contexts.
+/// One io_context per network thread: a connection and the session it opens share one, so a
+/// frame goes socket -> estimator -> socket on one thread without waking another (a shared
+/// io_context run by two threads woke the idle one for most posts: futex and epoll_ctl calls,
+/// which cost a microsecond or more each on this VM).
 struct ServerContext {
-  asio::io_context& io;
+  asio::io_context& io;  ///< the control context (acceptor, signals, server timers); io_pool[0]
+  const std::vector<std::unique_ptr<asio::io_context>>& io_pool;  ///< one per thread
   const ServerConfig& config;
   Metrics& metrics;
   SessionStore& store;
@@ -97,6 +107,10 @@ struct ServerContext {
   std::atomic<bool> stopping{false};
   std::atomic<std::int64_t> storage_queue_peak{0};  ///< records, sampled once a second
   PushRegistry* pushes = nullptr;  ///< Sensor Logger push feeds (set by the server)
+  std::atomic<std::size_t> next_io_index{0};
+
+  /// The io_context for a new connection or a session that has none: round robin.
+  asio::io_context& next_io() { return *io_pool[next_io_index.fetch_add(1, std::memory_order_relaxed) % io_pool.size()]; }
 };
 
 }  // namespace pdr::server

@@ -96,7 +96,7 @@ class PushFeed : public DeviceLink, public std::enable_shared_from_this<PushFeed
     if (span_s <= 0.0) return false;
     hello_.sample_rate_hz = std::clamp(static_cast<double>(held_.size() - 1) / span_s, proto::kMinSampleRateHz,
                                        proto::kMaxSampleRateHz);
-    session_ = context_.registry.create(context_, hello_);
+    session_ = context_.registry.create(context_, context_.next_io(), hello_);
     if (!session_) throw ApiError(503, "too_many_sessions", "the server has max_sessions open; samples are held");
     epoch_ = next_connection_epoch();
     session_->attach(std::static_pointer_cast<DeviceLink>(shared_from_this()), epoch_, false);

@@ -2,9 +2,11 @@
 
 #include <csignal>
 #include <iostream>
+#include <algorithm>
 #include <thread>
 #include <vector>
 
+#include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/signal_set.hpp>
 
 #include "http_session.h"
@@ -58,6 +60,13 @@ tcp::endpoint resolve_listen(asio::io_context& io, const ServerConfig& config) {
 
 }  // namespace
 
+// One io_context per thread, each told it has one thread (Asio then skips waking others).
+static std::vector<std::unique_ptr<asio::io_context>> make_io_pool(int threads) {
+  std::vector<std::unique_ptr<asio::io_context>> pool;
+  for (int i = 0; i < std::max(threads, 1); ++i) pool.push_back(std::make_unique<asio::io_context>(1));
+  return pool;
+}
+
 // Member order matters for destruction: sessions (registry) go before the io_context their
 // timers belong to; metrics and the context outlive the io_context, whose destruction destroys
 // the connections still held by its handlers.
@@ -69,7 +78,9 @@ struct Server::Impl {
                        : std::make_shared<InMemorySessionStore>()),
         auth(config, database.get()),
         blocking_pool(static_cast<std::size_t>(config.rest_threads)),
-        context{io, config, metrics, *store, registry, connections, auth, database.get(), blocking_pool} {
+        io_pool(make_io_pool(config.threads)),
+        io(*io_pool.front()),
+        context{io, io_pool, config, metrics, *store, registry, connections, auth, database.get(), blocking_pool} {
     context.pushes = &pushes;
   }
   ~Impl() { blocking_pool.join(); }
@@ -81,7 +92,8 @@ struct Server::Impl {
   asio::thread_pool blocking_pool;
   Metrics metrics;
   ConnectionSet connections;
-  asio::io_context io;
+  std::vector<std::unique_ptr<asio::io_context>> io_pool;  ///< one per thread; [0] is the control one
+  asio::io_context& io;
   SessionRegistry registry;
   ServerContext context;
   PushRegistry pushes{context};
@@ -103,7 +115,7 @@ struct Server::Impl {
 };
 
 void Server::Impl::do_accept() {
-  acceptor.async_accept(asio::make_strand(io), [this](error_code ec, tcp::socket socket) {
+  acceptor.async_accept(asio::make_strand(context.next_io()), [this](error_code ec, tcp::socket socket) {
     on_accept(ec, std::move(socket));
   });
 }
@@ -180,7 +192,7 @@ void Server::Impl::poll_stop() {
   const bool drained = registry.size() == 0 && connections.size() == 0;
   if (drained || std::chrono::steady_clock::now() >= stop_deadline) {
     tick_timer.cancel();
-    io.stop();  // also ends idle keep-alive HTTP connections
+    for (const auto& pool_io : io_pool) pool_io->stop();  // also ends idle keep-alive HTTP connections
     return;
   }
   stop_timer.expires_after(kStopPollPeriod);
@@ -228,9 +240,17 @@ void Server::run() {
     impl.tick();
     impl.schedule_retention(std::chrono::seconds(1));
   });
+  // The other contexts have no work until a connection comes: guards keep them running until
+  // poll_stop() stops every context.
+  std::vector<asio::executor_work_guard<asio::io_context::executor_type>> guards;
   std::vector<std::thread> threads;
-  for (int i = 1; i < impl.config.threads; ++i) threads.emplace_back([&impl] { impl.io.run(); });
+  for (std::size_t i = 1; i < impl.io_pool.size(); ++i) {
+    asio::io_context& pool_io = *impl.io_pool[i];
+    guards.push_back(asio::make_work_guard(pool_io));
+    threads.emplace_back([&pool_io] { pool_io.run(); });
+  }
   impl.io.run();
+  for (auto& guard : guards) guard.reset();
   for (std::thread& thread : threads) thread.join();
 }
 

@@ -29,10 +29,10 @@ constexpr auto kStoreRetryPeriod = std::chrono::milliseconds(10);
 
 }  // namespace
 
-Session::Session(ServerContext& context, SessionParams params, std::int64_t started_unix_ms,
-                 bool restored)
+Session::Session(ServerContext& context, asio::io_context& io, SessionParams params,
+                 std::int64_t started_unix_ms, bool restored)
     : context_(context),
-      strand_(asio::make_strand(context.io)),
+      strand_(asio::make_strand(io)),
       linger_timer_(strand_),
       id_(params.session_id),
       device_id_(params.device_id),

@@ -52,8 +52,9 @@ std::uint64_t next_connection_epoch();
 
 class Session : public std::enable_shared_from_this<Session> {
  public:
+  /// `io`: where its strand runs (its first connection's, so that frames stay on one thread).
   /// `restored`: the session exists in storage already (a resume after a restart).
-  Session(ServerContext& context, SessionParams params, std::int64_t started_unix_ms,
+  Session(ServerContext& context, asio::io_context& io, SessionParams params, std::int64_t started_unix_ms,
           bool restored = false);
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;

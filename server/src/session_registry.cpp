@@ -19,7 +19,8 @@ std::string new_session_id() {
   return id;
 }
 
-std::shared_ptr<Session> SessionRegistry::create(ServerContext& context, const proto::Hello& hello) {
+std::shared_ptr<Session> SessionRegistry::create(ServerContext& context, asio::io_context& io,
+                                                 const proto::Hello& hello) {
   const auto started_unix_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
                                    std::chrono::system_clock::now().time_since_epoch())
                                    .count();
@@ -30,7 +31,7 @@ std::shared_ptr<Session> SessionRegistry::create(ServerContext& context, const p
     std::string id = new_session_id();
     while (sessions_.count(id) != 0) id = new_session_id();
     session = std::make_shared<Session>(
-        context, session_params(hello, id, context.config.output_rate_hz), started_unix_ms);
+        context, io, session_params(hello, id, context.config.output_rate_hz), started_unix_ms);
     sessions_.emplace(id, session);
   }
   session->start();

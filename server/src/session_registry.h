@@ -20,7 +20,7 @@ class Session;
 class SessionRegistry {
  public:
   /// A new session for `hello`, started; nullptr when max_sessions are open (active + lingering).
-  std::shared_ptr<Session> create(ServerContext& context, const proto::Hello& hello);
+  std::shared_ptr<Session> create(ServerContext& context, asio::io_context& io, const proto::Hello& hello);
   std::shared_ptr<Session> find(const std::string& session_id) const;
   /// Registers a restored session; returns the one already registered under its id if a
   /// concurrent resume won, nullptr when max_sessions are open.
@@ -41,7 +41,7 @@ using RestoreDone = std::function<void(std::shared_ptr<Session>, std::optional<p
 /// loads it from storage (status active or interrupted, same device), rebuilds its estimator
 /// by replaying the stored raw samples (core is deterministic), stores the estimates storage
 /// may have lost, registers it and calls `done`.
-void restore_session(ServerContext& context, const proto::Hello& hello, RestoreDone done);
+void restore_session(ServerContext& context, asio::io_context& io, const proto::Hello& hello, RestoreDone done);
 
 /// 128 random bits as 32 lowercase hex digits (unguessable: the id is a resume credential
 /// together with the token).

@@ -25,7 +25,7 @@ std::error_code append_waiting(Append append) {
   }
 }
 
-std::variant<std::shared_ptr<Session>, proto::Error> rebuild(ServerContext& context,
+std::variant<std::shared_ptr<Session>, proto::Error> rebuild(ServerContext& context, asio::io_context& io,
                                                              const proto::Hello& hello) {
   storage::Store& db = *context.database;
   const std::optional<storage::SessionInfo> info = db.get_session(*hello.session_id);
@@ -38,7 +38,7 @@ std::variant<std::shared_ptr<Session>, proto::Error> rebuild(ServerContext& cont
   if (info->raw_purged_unix_us) {
     return error(proto::ErrorCode::unknown_session, "the session's raw samples were removed by retention");
   }
-  auto session = std::make_shared<Session>(context, stored_session_params(*info), info->started_unix_us / 1000, true);
+  auto session = std::make_shared<Session>(context, io, stored_session_params(*info), info->started_unix_us / 1000, true);
   std::int64_t from_seq = 0;
   for (;;) {
     std::vector<storage::SampleChunk> chunks = db.read_samples(info->id, from_seq, kReplayChunkSamples);
@@ -64,14 +64,14 @@ std::variant<std::shared_ptr<Session>, proto::Error> rebuild(ServerContext& cont
 
 }  // namespace
 
-void restore_session(ServerContext& context, const proto::Hello& hello, RestoreDone done) {
-  asio::post(context.blocking_pool, [&context, hello, done = std::move(done)] {
+void restore_session(ServerContext& context, asio::io_context& io, const proto::Hello& hello, RestoreDone done) {
+  asio::post(context.blocking_pool, [&context, &io, hello, done = std::move(done)] {
     if (context.database == nullptr) {
       done(nullptr, error(proto::ErrorCode::unknown_session, "no session with this id (ended or expired)"));
       return;
     }
     try {
-      auto rebuilt = rebuild(context, hello);
+      auto rebuilt = rebuild(context, io, hello);
       if (auto* failure = std::get_if<proto::Error>(&rebuilt)) return done(nullptr, *failure);
       auto session = context.registry.adopt(context, std::get<std::shared_ptr<Session>>(std::move(rebuilt)));
       if (!session) return done(nullptr, error(proto::ErrorCode::too_many_sessions, "the server has the most sessions it allows"));

@@ -4,7 +4,7 @@
 # stopped first), and starts a fresh pdr-server on a free port.
 #   source "$(dirname "${BASH_SOURCE[0]}")/bench_server.sh"
 #   bench_init NAME BUILD_DIR WORK_PREFIX   # sets server_exe, loadgen_exe, work, server_pid
-#                                           # (loadgen_exe: $LOADGEN_EXE when set)
+#                                           # ($SERVER_EXE / $LOADGEN_EXE when set)
 #   start_server [FLAGS...]                 # sets server_pid and port
 #   stop_server
 
@@ -13,7 +13,7 @@
 bench_init() {
   bench_name=$1
   local build_dir=$2 work_prefix=$3
-  server_exe=$build_dir/server/pdr-server
+  server_exe=${SERVER_EXE:-$build_dir/server/pdr-server}  # SERVER_EXE: another build's
   loadgen_exe=${LOADGEN_EXE:-$build_dir/clients/loadgen/pdr-loadgen}  # LOADGEN_EXE: another build's
   for exe in "$server_exe" "$loadgen_exe"; do
     [[ -x $exe ]] || { echo "$bench_name: $exe not built (cmake --build $build_dir)" >&2; exit 2; }

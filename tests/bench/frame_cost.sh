@@ -6,9 +6,10 @@
 # one in the same script, each run against a fresh server.
 #   tests/bench/frame_cost.sh [BUILD_DIR]      (default: build/release)
 # Environment: RUNS (3), DURATION_S (10), SESSIONS (1000), STORAGES ("memory sqlite"),
-#   SERVER_ARGS, LOADGEN_ARGS, LOADGEN_EXE (the loadgen to measure; default BUILD_DIR's),
-#   BASELINE_LOADGEN (another pdr-loadgen binary: its runs interleave with LOADGEN_EXE's against
-#   the same server build, and a ratio line follows each storage).
+#   SERVER_ARGS, LOADGEN_ARGS, SERVER_EXE / LOADGEN_EXE (the builds to measure; default
+#   BUILD_DIR's), BASELINE_SERVER / BASELINE_LOADGEN (other binaries: baseline runs, with the
+#   baseline server or loadgen and the other side unchanged, interleave with the measured ones,
+#   and a ratio line follows each storage).
 set -euo pipefail
 
 build_dir=${1:-build/release}
@@ -16,21 +17,26 @@ runs=${RUNS:-3}
 duration_s=${DURATION_S:-10}
 sessions=${SESSIONS:-1000}
 storages=${STORAGES:-"memory sqlite"}
-baseline_exe=${BASELINE_LOADGEN:-}
 # shellcheck source=tests/bench/bench_server.sh
 source "$(dirname "${BASH_SOURCE[0]}")/bench_server.sh"
 bench_init frame_cost.sh "$build_dir" pdr-frame-cost
-if [[ -n $baseline_exe && ! -x $baseline_exe ]]; then
-  echo "frame_cost.sh: BASELINE_LOADGEN=$baseline_exe is not an executable" >&2
-  exit 2
-fi
+measured_server=$server_exe
+baseline_server=${BASELINE_SERVER:-$server_exe}
+baseline_exe=
+if [[ -n ${BASELINE_LOADGEN:-}${BASELINE_SERVER:-} ]]; then baseline_exe=${BASELINE_LOADGEN:-$loadgen_exe}; fi
+for exe in "$baseline_server" "$baseline_exe"; do
+  if [[ -n $exe && ! -x $exe ]]; then
+    echo "frame_cost.sh: baseline $exe is not an executable" >&2
+    exit 2
+  fi
+done
 
 ticks_per_s=$(getconf CLK_TCK)
 # cpu_ticks PID: user + system clock ticks of a process so far (all its threads).
 cpu_ticks() { awk '{print $14 + $15}' "/proc/$1/stat"; }
 
-# measure NAME EXE STORAGE RUN: one run against a fresh server; appends a line
-# "server_us loadgen_us accepted p99" to $work/NAME-STORAGE.runs.
+# measure NAME EXE STORAGE RUN: one run of loadgen EXE against a fresh $server_exe; appends a
+# line "server_us loadgen_us accepted p99" to $work/NAME-STORAGE.runs.
 measure() {
   local name=$1 exe=$2 storage=$3 run=$4
   start_server --storage "$storage"
@@ -72,10 +78,14 @@ ratio() {
 
 echo "pdr frame cost: $sessions sessions (${LOADGEN_ARGS:-binary}), 100 Hz, 10 samples/frame, ${duration_s} s, $runs runs (medians)"
 echo "machine: $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg)"
-[[ -z $baseline_exe ]] || echo "loadgen: $loadgen_exe against baseline $baseline_exe (runs interleaved)"
+[[ -z $baseline_exe ]] || echo "measured: $measured_server + $loadgen_exe; baseline: $baseline_server + $baseline_exe (runs interleaved)"
 for storage in $storages; do
   for run in $(seq 1 "$runs"); do
-    [[ -z $baseline_exe ]] || measure old "$baseline_exe" "$storage" "$run"
+    if [[ -n $baseline_exe ]]; then
+      server_exe=$baseline_server
+      measure old "$baseline_exe" "$storage" "$run"
+    fi
+    server_exe=$measured_server
     measure new "$loadgen_exe" "$storage" "$run"
   done
   if [[ -z $baseline_exe ]]; then

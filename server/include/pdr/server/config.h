@@ -24,7 +24,7 @@ struct ServerConfig {
   std::string listen_address = "127.0.0.1";  ///< --listen ADDR:PORT
   std::uint16_t listen_port = 8080;          ///< 0: the OS picks a free port
   std::string data_dir;                      ///< --data-dir; empty: nothing on disk (in memory)
-  int threads = 2;  ///< --threads: io_context threads (connections and session strands)
+  int threads = 2;  ///< --threads: network threads, one io_context each (connections, sessions)
   std::string token;                         ///< --token: ingest/live token; empty: any token
   std::size_t max_sessions = 10000;          ///< active + lingering
   std::size_t max_frame_bytes = 262144;      ///< WebSocket message limit, bytes

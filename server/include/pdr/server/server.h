@@ -1,8 +1,9 @@
 // pdr-server as a library: WebSocket ingest, live estimators, live subscribers, /healthz and
 // /metrics on one port (docs/protocol.md). No Boost header here: Beast is compiled once, inside.
 //
-// Threads: run() runs the io_context on config.threads threads; each connection and each
-// session has its own strand on it. start(), run() and request_stop() may be called from any
+// Threads: run() runs config.threads io_contexts, one thread each; a connection goes to one of
+// them (round robin) and the session it opens lives there too; each connection and each
+// session has its own strand. start(), run() and request_stop() may be called from any
 // thread; request_stop() is also what SIGINT/SIGTERM do when start(handle_signals=true).
 #pragma once
 
