@@ -243,7 +243,8 @@ void Session::retry_pending(error_code ec) {
     const StoreResult result = context_.store.append_frame(record, [weak, seq](StoreResult committed) {
       const auto self = weak.lock();
       if (!self) return;
-      asio::dispatch(self->strand_, [self, seq, committed] { self->on_committed(seq, committed); });
+      if (self->strand_.running_in_this_thread()) return self->on_committed(seq, committed);  // inline
+      self->on_committed_elsewhere(seq, committed);
     });
     if (result == StoreResult::busy) {
       retry_timer_.expires_after(kStoreRetryPeriod);
@@ -253,6 +254,26 @@ void Session::retry_pending(error_code ec) {
     pending_.pop_front();
     if (result != StoreResult::ok) return fail_storage(seq);
   }
+}
+
+// On storage's thread. Commits come in seq order, so a later one acknowledges every earlier
+// frame too: while a post is queued, a new commit only raises committed_through_, which that
+// post reads when it runs (sequentially consistent: a raise that finds the flag still set
+// happens before the post clears it and then loads the seq). A failure goes on its own post.
+void Session::on_committed_elsewhere(std::uint32_t seq, StoreResult result) {
+  auto self = shared_from_this();
+  if (result != StoreResult::ok) {
+    asio::post(strand_, [self, seq, result] { self->on_committed(seq, result); });
+    return;
+  }
+  std::uint32_t through = committed_through_.load();
+  while (seq > through && !committed_through_.compare_exchange_weak(through, seq)) {
+  }
+  if (commit_post_queued_.exchange(true)) return;
+  asio::post(strand_, [self] {
+    self->commit_post_queued_.store(false);
+    self->on_committed(self->committed_through_.load(), StoreResult::ok);
+  });
 }
 
 void Session::on_committed(std::uint32_t seq, StoreResult result) {

@@ -8,6 +8,7 @@
 // connection paused for backpressure has no read or write in flight to keep it alive.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <deque>
 #include <mutex>
@@ -99,6 +100,7 @@ class Session : public std::enable_shared_from_this<Session> {
   bool try_store(const FrameRecord& record);
   void retry_pending(error_code ec);
   void on_committed(std::uint32_t seq, StoreResult result);
+  void on_committed_elsewhere(std::uint32_t seq, StoreResult result);
   void fail_storage(std::uint32_t seq);
   void do_end(std::uint64_t epoch);
   void do_fail(std::uint64_t epoch, const std::shared_ptr<DeviceLink>& link, Delivery& closing);
@@ -140,6 +142,11 @@ class Session : public std::enable_shared_from_this<Session> {
   };
   std::deque<PendingFrame> pending_;
   asio::steady_timer retry_timer_;
+  // Commits reported from storage's thread: the highest seq committed, and whether a post to
+  // the strand that will acknowledge it is on its way (one post, and one ack, for all the
+  // frames of a session that one transaction committed).
+  std::atomic<std::uint32_t> committed_through_{0};
+  std::atomic<bool> commit_post_queued_{false};
   bool clock_offset_stored_ = false;
   bool end_requested_ = false;  ///< finish_end ran: waiting for storage to commit the end
   mutable std::mutex latest_mutex_;

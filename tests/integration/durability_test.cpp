@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <chrono>
+#include <thread>
+
 #include "pdr/proto/recording_csv.h"
 #include "pdr/sim/foot_walk.h"
 #include "protocol_client.h"
@@ -87,6 +90,41 @@ TEST(Durability, KillNineMidStreamLosesNothingAcknowledgedAndResumesIdentically)
   const auto actual = poses_of(reader.get("/v1/sessions/" + session_id + "/trajectory").json());
   EXPECT_GT(expected.size(), 50u);
   EXPECT_TRUE(same_trajectory(expected, actual));
+}
+
+TEST(Durability, FramesCommittedTogetherAreAcknowledgedByOneAckThatCoversThemAll) {
+  // GIVEN a server on SQLite, which holds a session's samples in an open chunk for
+  // --chunk-linger-ms and commits them together, and a session past its calibration (a
+  // session update, such as the calibration result, commits the open chunk with it)
+  TempDir data;
+  ServerProcess server(ExistingDataDir{data.path()}, {"--chunk-linger-ms", "2000"});
+  ASSERT_TRUE(server.started()) << server.transcript();
+  TestDevice device(server.port());
+  const auto welcome = device.open(make_hello("ack-device", 10.0));
+  ASSERT_TRUE(welcome);
+  const std::vector<ImuSample>& samples = short_walk();
+  constexpr std::uint32_t kSettled = 40;  // 4 s of the walk's 3-s still start and first step
+  constexpr std::uint32_t kFrames = 20;
+  ASSERT_GE(samples.size(), (kSettled + kFrames) * kBatch);
+  device.send_frames(std::span(samples).first(kSettled * kBatch), kBatch, 1, proto::Encoding::binary);
+  ASSERT_TRUE(device.wait_for_ack(kSettled)) << device.describe();
+  const std::size_t acks_before = device.acks();
+
+  // WHEN the device sends 20 more frames 25 ms apart (each one's storage callback comes on its
+  // own, as in a paced stream)
+  for (std::uint32_t seq = kSettled + 1; seq <= kSettled + kFrames; ++seq) {
+    ASSERT_FALSE(device.send_frame(seq, std::span(samples).subspan((seq - 1) * kBatch, kBatch),
+                                   proto::Encoding::binary));
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  }
+
+  // THEN one transaction commits the 20 (sent within 0.5 s of the chunk's 2 s), and one ack
+  // covers them all, not one per frame; every acknowledged sample is stored
+  ASSERT_TRUE(device.wait_for_ack(kSettled + kFrames)) << device.describe();
+  EXPECT_EQ(device.acks() - acks_before, 1u);
+  const std::string reader_token = cli_token(data.path(), "read");
+  HttpClient reader(server.port(), reader_token);
+  EXPECT_EQ(raw_samples(reader, welcome->session_id).size(), std::size_t{kSettled + kFrames} * kBatch);
 }
 
 TEST(Durability, AFullDatabaseRefusesIngestWithAStableCodeAndKeepsServingReads) {

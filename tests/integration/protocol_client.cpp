@@ -110,7 +110,10 @@ bool TestDevice::read_one() {
 void TestDevice::record(const proto::ServerMessage& message) {
   std::visit(Overloaded{
                  [this](const proto::Welcome& m) { welcome_ = m; },
-                 [this](const proto::Ack& m) { acked_seq_ = std::max(acked_seq_, m.seq); },
+                 [this](const proto::Ack& m) {
+                   acked_seq_ = std::max(acked_seq_, m.seq);
+                   ++acks_;
+                 },
                  [this](const proto::PosesMessage& m) {
                    auto& rows = poses_by_seq_[m.seq];
                    if (!rows.empty()) ++repeated_pose_seqs_;

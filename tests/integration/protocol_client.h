@@ -52,6 +52,7 @@ class TestDevice {
   bool read_one();
 
   std::uint32_t acked_seq() const { return acked_seq_; }
+  std::size_t acks() const { return acks_; }  ///< ack messages received
   const std::map<std::uint32_t, std::vector<Pose>>& poses_by_seq() const { return poses_by_seq_; }
   std::vector<Pose> all_poses() const;
   std::uint64_t pose_messages_for_known_seq() const { return repeated_pose_seqs_; }
@@ -65,6 +66,7 @@ class TestDevice {
 
   wsclient::Client client_;
   std::uint32_t acked_seq_ = 0;
+  std::size_t acks_ = 0;
   std::map<std::uint32_t, std::vector<Pose>> poses_by_seq_;
   std::uint64_t repeated_pose_seqs_ = 0;  // poses for a seq that already had some: doubles
   std::vector<proto::ErrorMessage> errors_;
