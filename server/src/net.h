@@ -83,6 +83,16 @@ class ConnectionSet {
   std::unordered_map<Closable*, std::weak_ptr<Closable>> connections_;
 };
 
+/// An io_context of the server's pool (one per thread, told it has one thread, so Asio skips
+/// waking others). shut_down() runs before any of the pool is destroyed: a handler that one
+/// context destroys may hold a strand of another (a connection holding its session), whose
+/// service must still exist then.
+class PoolContext : public asio::io_context {
+ public:
+  PoolContext() : asio::io_context(1) {}
+  void shut_down() { shutdown(); }
+};
+
 /// The io_context an executor of ours belongs to (a connection's strand, a socket's executor).
 inline asio::io_context& io_context_of(const asio::any_io_executor& executor) {
   return static_cast<asio::io_context&>(asio::query(executor, asio::execution::context));
@@ -95,7 +105,7 @@ inline asio::io_context& io_context_of(const asio::any_io_executor& executor) {
 /// which cost a microsecond or more each on this VM).
 struct ServerContext {
   asio::io_context& io;  ///< the control context (acceptor, signals, server timers); io_pool[0]
-  const std::vector<std::unique_ptr<asio::io_context>>& io_pool;  ///< one per thread
+  const std::vector<std::unique_ptr<PoolContext>>& io_pool;  ///< one per thread
   const ServerConfig& config;
   Metrics& metrics;
   SessionStore& store;

@@ -60,10 +60,9 @@ tcp::endpoint resolve_listen(asio::io_context& io, const ServerConfig& config) {
 
 }  // namespace
 
-// One io_context per thread, each told it has one thread (Asio then skips waking others).
-static std::vector<std::unique_ptr<asio::io_context>> make_io_pool(int threads) {
-  std::vector<std::unique_ptr<asio::io_context>> pool;
-  for (int i = 0; i < std::max(threads, 1); ++i) pool.push_back(std::make_unique<asio::io_context>(1));
+static std::vector<std::unique_ptr<PoolContext>> make_io_pool(int threads) {
+  std::vector<std::unique_ptr<PoolContext>> pool;
+  for (int i = 0; i < std::max(threads, 1); ++i) pool.push_back(std::make_unique<PoolContext>());
   return pool;
 }
 
@@ -83,7 +82,10 @@ struct Server::Impl {
         context{io, io_pool, config, metrics, *store, registry, connections, auth, database.get(), blocking_pool} {
     context.pushes = &pushes;
   }
-  ~Impl() { blocking_pool.join(); }
+  ~Impl() {
+    blocking_pool.join();
+    for (const auto& pool_io : io_pool) pool_io->shut_down();  // see PoolContext
+  }
 
   ServerConfig config;
   std::shared_ptr<storage::Store> database;
@@ -92,7 +94,7 @@ struct Server::Impl {
   asio::thread_pool blocking_pool;
   Metrics metrics;
   ConnectionSet connections;
-  std::vector<std::unique_ptr<asio::io_context>> io_pool;  ///< one per thread; [0] is the control one
+  std::vector<std::unique_ptr<PoolContext>> io_pool;  ///< one per thread; [0] is the control one
   asio::io_context& io;
   SessionRegistry registry;
   ServerContext context;
@@ -245,7 +247,7 @@ void Server::run() {
   std::vector<asio::executor_work_guard<asio::io_context::executor_type>> guards;
   std::vector<std::thread> threads;
   for (std::size_t i = 1; i < impl.io_pool.size(); ++i) {
-    asio::io_context& pool_io = *impl.io_pool[i];
+    PoolContext& pool_io = *impl.io_pool[i];
     guards.push_back(asio::make_work_guard(pool_io));
     threads.emplace_back([&pool_io] { pool_io.run(); });
   }
