@@ -1,8 +1,8 @@
 #include "pdr/server/server.h"
 
+#include <algorithm>
 #include <csignal>
 #include <iostream>
-#include <algorithm>
 #include <thread>
 #include <vector>
 
@@ -58,13 +58,13 @@ tcp::endpoint resolve_listen(asio::io_context& io, const ServerConfig& config) {
   return results.begin()->endpoint();
 }
 
-}  // namespace
-
-static std::vector<std::unique_ptr<PoolContext>> make_io_pool(int threads) {
+std::vector<std::unique_ptr<PoolContext>> make_io_pool(int threads) {
   std::vector<std::unique_ptr<PoolContext>> pool;
   for (int i = 0; i < std::max(threads, 1); ++i) pool.push_back(std::make_unique<PoolContext>());
   return pool;
 }
+
+}  // namespace
 
 // Member order matters for destruction: sessions (registry) go before the io_context their
 // timers belong to; metrics and the context outlive the io_context, whose destruction destroys
