@@ -128,13 +128,14 @@ void SessionState::run_estimator(FrameOutput& out) {
       out.calibration_changed = estimator_.calibration();
     }
   }
-  if (nonfinite > 0) {
-    out.warnings.push_back({proto::ErrorCode::sample_nonfinite,
-                            count_text(nonfinite, "with NaN or infinity ignored")});
-  }
-  if (bad_mag > 0) {
-    out.warnings.push_back({proto::ErrorCode::sample_nonfinite,
-                            count_text(bad_mag, "with a NaN or infinite magnetometer reading kept without it")});
+  // One warning per code and frame: dropped samples and dropped magnetometer readings share one.
+  if (nonfinite > 0 || bad_mag > 0) {
+    std::string text = nonfinite > 0 ? count_text(nonfinite, "with NaN or infinity ignored") : "";
+    if (bad_mag > 0) {
+      if (!text.empty()) text += "; ";
+      text += count_text(bad_mag, "with a NaN or infinite magnetometer reading kept without it");
+    }
+    out.warnings.push_back({proto::ErrorCode::sample_nonfinite, std::move(text)});
   }
   if (backwards > 0) {
     out.warnings.push_back({proto::ErrorCode::time_backwards,

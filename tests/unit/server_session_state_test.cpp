@@ -202,6 +202,26 @@ TEST(SessionState, ANonFiniteMagnetometerReadingIsDroppedButItsSampleIsKept) {
   }
 }
 
+TEST(SessionState, ANonFiniteSampleAndANonFiniteMagnetometerShareOneWarning) {
+  SessionState state(params(0));
+  auto samples = walk(10);
+  for (ImuSample& s : samples) {
+    s.mag_uT = {20.0, 3.0, -40.0};
+    s.has_mag = true;
+  }
+  samples[1].accel_mps2.x = std::numeric_limits<double>::quiet_NaN();
+  samples[6].mag_uT.x = std::numeric_limits<double>::infinity();
+  const auto out = state.apply(frame(1, samples, 0, 10));
+  ASSERT_EQ(out.kind, SessionState::FrameKind::applied);
+  ASSERT_EQ(out.warnings.size(), 1u) << "one warning per code and frame";
+  EXPECT_EQ(out.warnings[0].code, proto::ErrorCode::sample_nonfinite);
+  EXPECT_NE(out.warnings[0].message.find("1 sample with NaN or infinity ignored"), std::string::npos)
+      << out.warnings[0].message;
+  EXPECT_NE(out.warnings[0].message.find("1 sample with a NaN or infinite magnetometer"), std::string::npos)
+      << out.warnings[0].message;
+  EXPECT_FALSE(out.samples[6].has_mag);
+}
+
 TEST(SessionState, RateMismatchIsReportedOnceAfterTwoSeconds) {
   SessionState state(params(10));
   std::vector<ImuSample> slow;
