@@ -260,17 +260,17 @@ void Session::retry_pending(error_code ec) {
 // frame too: while a post is queued, a new commit only raises committed_through_, which that
 // post reads when it runs (sequentially consistent: a raise that finds the flag still set
 // happens before the post clears it and then loads the seq). A failure goes on its own post.
+// A commit that a queued post will cover takes no reference (it runs for every frame).
 void Session::on_committed_elsewhere(std::uint32_t seq, StoreResult result) {
-  auto self = shared_from_this();
   if (result != StoreResult::ok) {
-    asio::post(strand_, [self, seq, result] { self->on_committed(seq, result); });
+    asio::post(strand_, [self = shared_from_this(), seq, result] { self->on_committed(seq, result); });
     return;
   }
   std::uint32_t through = committed_through_.load();
   while (seq > through && !committed_through_.compare_exchange_weak(through, seq)) {
   }
   if (commit_post_queued_.exchange(true)) return;
-  asio::post(strand_, [self] {
+  asio::post(strand_, [self = shared_from_this()] {
     self->commit_post_queued_.store(false);
     self->on_committed(self->committed_through_.load(), StoreResult::ok);
   });
