@@ -32,28 +32,31 @@ for exe in "$baseline_server" "$baseline_exe"; do
 done
 
 ticks_per_s=$(getconf CLK_TCK)
-# cpu_ticks PID: user + system clock ticks of a process so far (all its threads).
-cpu_ticks() { awk '{print $14 + $15}' "/proc/$1/stat"; }
+# cpu_ticks PID: "user system" clock ticks of a process so far (all its threads).
+cpu_ticks() { awk '{print $14, $15}' "/proc/$1/stat"; }
 
 # measure NAME EXE STORAGE RUN: one run of loadgen EXE against a fresh $server_exe; appends a
-# line "server_us loadgen_us accepted p99" to $work/NAME-STORAGE.runs.
+# line "server_us loadgen_us accepted p99 server_kernel_us loadgen_kernel_us" to
+# $work/NAME-STORAGE.runs (the kernel part: system time, the socket and scheduler work).
 measure() {
   local name=$1 exe=$2 storage=$3 run=$4
   start_server --storage "$storage"
-  local before after report=$work/$name-$storage-$run.txt
-  before=$(cpu_ticks "$server_pid")
+  local user_before sys_before user_after sys_after report=$work/$name-$storage-$run.txt
+  read -r user_before sys_before < <(cpu_ticks "$server_pid")
   # shellcheck disable=SC2086
   /usr/bin/time -f '%U %S' -o "$work/loadgen-time" "$exe" --server "ws://127.0.0.1:$port" \
     --token bench --sessions "$sessions" --rate-hz 100 --batch 10 --encoding binary \
     --duration-s "$duration_s" ${LOADGEN_ARGS:-} >"$report" 2>"$work/$name-$storage-$run.err" || true
-  after=$(cpu_ticks "$server_pid")
+  read -r user_after sys_after < <(cpu_ticks "$server_pid")
   stop_server
   local frames user_s sys_s
   frames=$(value frames_sent "$report")
   read -r user_s sys_s <"$work/loadgen-time"
-  awk -v t=$((after - before)) -v hz="$ticks_per_s" -v f="$frames" -v u="$user_s" -v s="$sys_s" \
+  awk -v su=$((user_after - user_before)) -v ss=$((sys_after - sys_before)) -v hz="$ticks_per_s" \
+    -v f="$frames" -v u="$user_s" -v s="$sys_s" \
     -v a="$(value accepted_samples_per_s "$report")" -v p="$(value latency_ms_p99 "$report")" \
-    'BEGIN {printf "%.1f %.1f %s %s\n", t / hz * 1e6 / f, (u + s) * 1e6 / f, a, p}' \
+    'BEGIN {printf "%.1f %.1f %s %s %.1f %.1f\n", (su + ss) / hz * 1e6 / f, (u + s) * 1e6 / f, a, p,
+                   ss / hz * 1e6 / f, s * 1e6 / f}' \
     >>"$work/$name-$storage.runs"
 }
 
@@ -64,11 +67,12 @@ column_median() {
   median "${values[@]}"
 }
 
-# report LABEL NAME STORAGE: one line of medians.
+# report LABEL NAME STORAGE: one line of medians; the kernel's share of each cost in brackets.
 report() {
-  printf '%-16s server_us_per_frame=%-6s loadgen_us_per_frame=%-6s accepted_samples_per_s=%-9s (target %s) p99_ms=%s\n' \
-    "$1" "$(column_median "$2" "$3" 1)" "$(column_median "$2" "$3" 2)" "$(column_median "$2" "$3" 3)" \
-    "$((sessions * 100))" "$(column_median "$2" "$3" 4)"
+  printf '%-16s server_us_per_frame=%-6s (kernel %s) loadgen_us_per_frame=%-6s (kernel %s) accepted_samples_per_s=%-9s (target %s) p99_ms=%s\n' \
+    "$1" "$(column_median "$2" "$3" 1)" "$(column_median "$2" "$3" 5)" "$(column_median "$2" "$3" 2)" \
+    "$(column_median "$2" "$3" 6)" "$(column_median "$2" "$3" 3)" "$((sessions * 100))" \
+    "$(column_median "$2" "$3" 4)"
 }
 
 # ratio STORAGE COLUMN: median of the new runs over median of the baseline runs.
