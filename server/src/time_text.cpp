@@ -11,7 +11,11 @@ namespace {
 
 constexpr std::int64_t kUsPerSecond = 1'000'000;
 constexpr std::int64_t kSecondsPerDay = 86'400;
-constexpr double kMaxEpochSeconds = 1e13;  // year ~318,000: far beyond anything real
+// Epoch seconds are taken over the ISO form's range, years 0000-9999, so that every time that
+// parses also formats back (and its microseconds stay far inside int64: 1e13 s, the old bound,
+// is 1e19 us and overflowed the conversion).
+constexpr double kMinEpochSeconds = -62'167'219'200.0;  // 0000-01-01T00:00:00Z
+constexpr double kEndEpochSeconds = 253'402'300'800.0;  // 10000-01-01T00:00:00Z, excluded
 
 // Days since 1970-01-01 of a proleptic Gregorian date (H. Hinnant's days_from_civil).
 std::int64_t days_from_civil(std::int64_t y, unsigned m, unsigned d) {
@@ -56,7 +60,7 @@ std::optional<std::int64_t> parse_epoch(std::string_view text) {
   double seconds = 0.0;
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), seconds);
   if (error != std::errc() || end != text.data() + text.size() || !std::isfinite(seconds) ||
-      std::abs(seconds) > kMaxEpochSeconds) {
+      seconds < kMinEpochSeconds || seconds >= kEndEpochSeconds) {
     return std::nullopt;
   }
   return std::llround(seconds * static_cast<double>(kUsPerSecond));
