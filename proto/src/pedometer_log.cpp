@@ -85,6 +85,8 @@ void parse_sample(std::string_view line, std::size_t line_number, std::int64_t& 
                        parse_accel(fields[3], line_number)};
 }
 
+constexpr std::int64_t kMaxSpanMs = (std::int64_t{1} << 61) / kMicrosecondsPerMillisecond;
+
 void parse_samples(std::string_view rest, std::size_t line_number, PedometerLog& log) {
   std::vector<ImuSample>& samples = log.recording.samples;
   std::int64_t first_ms = 0;
@@ -96,8 +98,12 @@ void parse_samples(std::string_view rest, std::size_t line_number, PedometerLog&
     std::int64_t t_ms = 0;
     ImuSample sample;
     parse_sample(line, line_number, t_ms, sample);
+    // Epoch times are positive, and a log spans less than the stream protocol's time bound
+    // (2^61 us): together they keep the microseconds below from overflowing int64.
+    if (t_ms < 0) fail(line_number, "time is before 1970: not an epoch time in milliseconds");
     if (samples.empty()) first_ms = previous_ms = t_ms;
     if (t_ms < previous_ms) fail(line_number, "time goes backwards");
+    if (t_ms - first_ms > kMaxSpanMs) fail(line_number, "time jumps by more than 70,000 years");
     previous_ms = t_ms;
     sample.t_us = (t_ms - first_ms) * kMicrosecondsPerMillisecond;
     samples.push_back(sample);

@@ -80,6 +80,9 @@ TEST(PedometerLog, MalformedFilesThrowNamingTheLine) {
       {"32 0.9\n10 0 0 9.8\n5 0 0 9.8\n", "line 3: time goes backwards"},
       {"32 0.9\n\n", "no samples after the truth line"},
       {"32 0.9\n7 0 0 9.8\n7 0 0 9.8\n", "every sample has the same time"},
+      // Found by UploadFuzz under UBSan: the span in microseconds overflowed int64.
+      {"32 0.9\n0 0 0 9.8\n149998500000000180 0 0 9.8\n", "line 3: time jumps by more than"},
+      {"32 0.9\n-5 0 0 9.8\n", "line 2: time is before 1970"},
   };
   for (const Malformed& c : cases) {
     try {
