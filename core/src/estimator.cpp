@@ -1,5 +1,6 @@
 #include "pdr/core/estimator.h"
 
+#include <cmath>
 #include <optional>
 
 #include "calibration.h"
@@ -29,9 +30,16 @@ const char* to_string(SampleStatus status) {
     case SampleStatus::rejected_nonfinite: return "rejected_nonfinite";
     case SampleStatus::rejected_time_backwards: return "rejected_time_backwards";
     case SampleStatus::gap: return "gap";
+    case SampleStatus::rejected_out_of_range: return "rejected_out_of_range";
   }
   return "unknown";
 }
+
+namespace {
+bool within(const Vec3& v, double limit) {
+  return std::abs(v.x) <= limit && std::abs(v.y) <= limit && std::abs(v.z) <= limit;
+}
+}  // namespace
 
 struct Estimator::Impl {
   explicit Impl(const EstimatorSettings& s) : settings(s), calibration(s.calibration) {}
@@ -59,6 +67,11 @@ EstimatorOutput Estimator::Impl::update(const ImuSample& sample) {
   if (!is_finite(sample.accel_mps2) || !is_finite(sample.gyro_radps)) {
     ++diagnostics.samples_rejected;
     return {SampleStatus::rejected_nonfinite,
+            pose(have_previous ? previous.t_us : sample.t_us, false), std::nullopt};
+  }
+  if (!within(sample.accel_mps2, kMaxAccelMps2) || !within(sample.gyro_radps, kMaxGyroRadps)) {
+    ++diagnostics.samples_rejected;
+    return {SampleStatus::rejected_out_of_range,
             pose(have_previous ? previous.t_us : sample.t_us, false), std::nullopt};
   }
   if (have_previous && sample.t_us < previous.t_us) {

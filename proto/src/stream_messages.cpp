@@ -46,6 +46,7 @@ constexpr std::array<CodeInfo, kErrorCodeCount> kCodes{{
     {ErrorCode::time_backwards, "time_backwards", 0},
     {ErrorCode::time_gap, "time_gap", 0},
     {ErrorCode::rate_mismatch, "rate_mismatch", 0},
+    {ErrorCode::sample_out_of_range, "sample_out_of_range", 0},
 }};
 
 constexpr bool table_in_enum_order() {

@@ -99,6 +99,7 @@ void SessionState::convert_units(std::vector<ImuSample>& samples) const {
 
 void SessionState::run_estimator(FrameOutput& out) {
   std::size_t nonfinite = 0;
+  std::size_t out_of_range = 0;
   std::size_t backwards = 0;
   std::size_t gaps = 0;
   std::size_t bad_mag = 0;
@@ -113,9 +114,11 @@ void SessionState::run_estimator(FrameOutput& out) {
     }
     const EstimatorOutput result = estimator_.update(sample);
     nonfinite += result.status == SampleStatus::rejected_nonfinite;
+    out_of_range += result.status == SampleStatus::rejected_out_of_range;
     backwards += result.status == SampleStatus::rejected_time_backwards;
     gaps += result.status == SampleStatus::gap;
     if (result.status != SampleStatus::rejected_nonfinite &&
+        result.status != SampleStatus::rejected_out_of_range &&
         result.status != SampleStatus::rejected_time_backwards) {
       if (!first_t_us_) first_t_us_ = sample.t_us;
       ++rate_check_samples_;
@@ -136,6 +139,12 @@ void SessionState::run_estimator(FrameOutput& out) {
       text += count_text(bad_mag, "with a NaN or infinite magnetometer reading kept without it");
     }
     out.warnings.push_back({proto::ErrorCode::sample_nonfinite, std::move(text)});
+  }
+  if (out_of_range > 0) {
+    static const std::string kBeyond =
+        "beyond any IMU's range (an axis over " + std::to_string(static_cast<int>(kMaxAccelMps2)) +
+        " m/s^2 or " + std::to_string(static_cast<int>(kMaxGyroRadps)) + " rad/s) ignored";
+    out.warnings.push_back({proto::ErrorCode::sample_out_of_range, count_text(out_of_range, kBeyond)});
   }
   if (backwards > 0) {
     out.warnings.push_back({proto::ErrorCode::time_backwards,

@@ -2,6 +2,7 @@
 // (docs/protocol.md section 8), and the server goes on serving other sessions.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <limits>
 
@@ -139,6 +140,23 @@ TEST_F(WarningInput, NanSampleIsAWarningAndTheFrameIsAcknowledged) {
   EXPECT_EQ(device_.errors()[0].seq, 1u);
   EXPECT_TRUE(device_.ws().is_open());
   EXPECT_TRUE(device_.end_session());
+}
+
+TEST_F(WarningInput, AReadingBeyondAnyImusRangeIsAWarningAndLaterPosesStayFinite) {
+  std::vector<ImuSample> frame = frame_of(10);
+  frame[4].accel_mps2.x = 1e300;  // finite, so JSON can carry it too
+  ASSERT_FALSE(device_.ws().send_text(proto::encode_samples_json(1, frame)));
+  ASSERT_TRUE(device_.wait_for_ack(1));
+  ASSERT_EQ(device_.errors().size(), 1u);
+  EXPECT_EQ(device_.errors()[0].code, "sample_out_of_range");
+  EXPECT_FALSE(device_.errors()[0].fatal);
+  EXPECT_EQ(device_.errors()[0].seq, 1u);
+  EXPECT_TRUE(device_.ws().is_open());
+  const auto ended = device_.end_session();
+  ASSERT_TRUE(ended && ended->pose);
+  // THEN the session's last pose is still near the origin, not out at 1e298 m
+  EXPECT_LT(std::abs(ended->pose->p_nav_m.x), 1.0);
+  EXPECT_EQ(ended->samples, 10u) << "the sample is counted (and stored) as sent";
 }
 
 TEST_F(WarningInput, TimeGoingBackwardsIsAWarningAndTheSessionGoesOn) {

@@ -108,6 +108,39 @@ TEST(Estimator, RejectsNonFiniteAndBackwardSamplesAndKeepsTracking) {
   EXPECT_TRUE(std::isfinite(b.p_nav_m.x));
 }
 
+TEST(Estimator, AReadingBeyondAnyImusRangeIsIgnoredNotIntegrated) {
+  // A finite glitch (a flipped float bit: 1e300 m/s^2) integrated once would put every later
+  // pose out at 1e298 m; ignored like NaN, it changes nothing.
+  sim::FootWalkSettings settings;
+  settings.leg_m = 10.0;
+  const sim::FootWalk walk = sim::simulate_foot_walk(settings);
+  Estimator clean, dirty;
+  for (std::size_t k = 0; k < walk.samples.size(); ++k) {
+    const Pose before = dirty.update(walk.samples[k]).pose;
+    clean.update(walk.samples[k]);
+    if (k % 700 == 350) {
+      ImuSample glitch = walk.samples[k];
+      glitch.t_us += 1;
+      glitch.accel_mps2.x = 1e300;
+      const EstimatorOutput out = dirty.update(glitch);
+      EXPECT_EQ(out.status, SampleStatus::rejected_out_of_range);
+      EXPECT_EQ(out.pose.p_nav_m.x, before.p_nav_m.x) << "the pose is held";
+      glitch.accel_mps2.x = 0.0;
+      glitch.gyro_radps.z = -kMaxGyroRadps * 1.01;
+      EXPECT_EQ(dirty.update(glitch).status, SampleStatus::rejected_out_of_range);
+      glitch.gyro_radps.z = 0.0;
+      glitch.accel_mps2.y = kMaxAccelMps2;  // the limit itself is still a reading
+      EXPECT_NE(Estimator(dirty.settings()).update(glitch).status, SampleStatus::rejected_out_of_range);
+    }
+  }
+  const Pose a = clean.update(walk.samples.back()).pose;
+  const Pose b = dirty.update(walk.samples.back()).pose;
+  EXPECT_EQ(a.p_nav_m.x, b.p_nav_m.x);
+  EXPECT_EQ(a.p_nav_m.y, b.p_nav_m.y);
+  EXPECT_EQ(a.q_nav_from_body.w, b.q_nav_from_body.w);
+  EXPECT_GT(dirty.diagnostics().samples_rejected, 0u);
+}
+
 TEST(Estimator, GapIsReportedAndNotIntegrated) {
   sim::FootWalkSettings settings;
   settings.leg_m = 10.0;

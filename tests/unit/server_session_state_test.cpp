@@ -180,6 +180,22 @@ TEST(SessionState, BadSamplesGiveOneWarningPerCodeAndFrame) {
   EXPECT_TRUE(state.apply(frame(2, samples, 10, 10)).warnings.empty());
 }
 
+TEST(SessionState, ReadingsBeyondAnyImusRangeAreOneWarningAndStoredAsSent) {
+  SessionState state(params(0));
+  auto samples = walk(10);
+  samples[3].accel_mps2.z = 1e300;
+  samples[7].gyro_radps.x = -1e6;
+  const auto out = state.apply(frame(1, samples, 0, 10));
+  ASSERT_EQ(out.kind, SessionState::FrameKind::applied);
+  ASSERT_EQ(out.warnings.size(), 1u);
+  EXPECT_EQ(out.warnings[0].code, proto::ErrorCode::sample_out_of_range);
+  EXPECT_NE(out.warnings[0].message.find("2 samples beyond"), std::string::npos) << out.warnings[0].message;
+  EXPECT_FALSE(proto::is_fatal(proto::ErrorCode::sample_out_of_range));
+  ASSERT_EQ(out.samples.size(), 10u) << "stored as sent: a rebuild ignores them the same way";
+  EXPECT_EQ(out.samples[3].accel_mps2.z, 1e300);
+  for (const Pose& pose : out.poses) EXPECT_LT(std::abs(pose.p_nav_m.x), 1.0);
+}
+
 TEST(SessionState, ANonFiniteMagnetometerReadingIsDroppedButItsSampleIsKept) {
   SessionState state(params(0));
   auto samples = walk(10);

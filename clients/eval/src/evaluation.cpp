@@ -14,6 +14,7 @@ namespace {
 
 bool accepted(SampleStatus status) {
   return status != SampleStatus::rejected_nonfinite &&
+         status != SampleStatus::rejected_out_of_range &&
          status != SampleStatus::rejected_time_backwards;
 }
 

@@ -58,6 +58,7 @@ const char* estimator_name(const TrackOptions& options) {
 
 bool accepted(SampleStatus status) {
   return status != SampleStatus::rejected_nonfinite &&
+         status != SampleStatus::rejected_out_of_range &&
          status != SampleStatus::rejected_time_backwards;
 }
 

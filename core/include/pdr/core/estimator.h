@@ -40,7 +40,15 @@ enum class SampleStatus {
   rejected_nonfinite,   ///< NaN or infinity in the sample: ignored
   rejected_time_backwards,  ///< earlier than the previous sample: ignored
   gap,                  ///< accepted, but the time step was too long to integrate across
+  rejected_out_of_range,  ///< a reading beyond any IMU's range (kMaxAccelMps2, kMaxGyroRadps): ignored
 };
+
+/// Readings beyond these (any one axis) are no motion a worn IMU can measure, only a glitch (a
+/// flipped bit in a float, a unit mix-up): the estimator ignores such a sample, as it does NaN,
+/// because one of them integrated would put every later pose out at 1e300 m. Wearable IMUs end
+/// at +-16 g (+-200 g for impact sensors) and +-35 rad/s (+-70 for the fastest gyros).
+inline constexpr double kMaxAccelMps2 = 4000.0;  // ~400 g
+inline constexpr double kMaxGyroRadps = 200.0;   // ~11,500 deg/s
 
 const char* to_string(SampleStatus status);
 

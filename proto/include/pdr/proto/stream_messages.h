@@ -57,9 +57,10 @@ enum class ErrorCode : std::uint8_t {
   time_backwards,
   time_gap,
   rate_mismatch,
+  sample_out_of_range,
 };
 inline constexpr std::size_t kErrorCodeCount =
-    static_cast<std::size_t>(ErrorCode::rate_mismatch) + 1;
+    static_cast<std::size_t>(ErrorCode::sample_out_of_range) + 1;
 
 /// The code as written on the wire, e.g. "sequence_gap".
 std::string_view to_string(ErrorCode code);
