@@ -36,8 +36,9 @@ const char* to_string(SampleStatus status) {
 }
 
 namespace {
+// Branch-free (& on bools): every sample takes this test.
 bool within(const Vec3& v, double limit) {
-  return std::abs(v.x) <= limit && std::abs(v.y) <= limit && std::abs(v.z) <= limit;
+  return (std::abs(v.x) <= limit) & (std::abs(v.y) <= limit) & (std::abs(v.z) <= limit);
 }
 }  // namespace
 
@@ -64,14 +65,12 @@ struct Estimator::Impl {
 };
 
 EstimatorOutput Estimator::Impl::update(const ImuSample& sample) {
-  if (!is_finite(sample.accel_mps2) || !is_finite(sample.gyro_radps)) {
+  // NaN fails every comparison, so the range test also catches non-finite readings: one test
+  // on the accepted path, the two causes told apart only for a rejected sample.
+  if (!(within(sample.accel_mps2, kMaxAccelMps2) & within(sample.gyro_radps, kMaxGyroRadps))) {
     ++diagnostics.samples_rejected;
-    return {SampleStatus::rejected_nonfinite,
-            pose(have_previous ? previous.t_us : sample.t_us, false), std::nullopt};
-  }
-  if (!within(sample.accel_mps2, kMaxAccelMps2) || !within(sample.gyro_radps, kMaxGyroRadps)) {
-    ++diagnostics.samples_rejected;
-    return {SampleStatus::rejected_out_of_range,
+    const bool finite = is_finite(sample.accel_mps2) && is_finite(sample.gyro_radps);
+    return {finite ? SampleStatus::rejected_out_of_range : SampleStatus::rejected_nonfinite,
             pose(have_previous ? previous.t_us : sample.t_us, false), std::nullopt};
   }
   if (have_previous && sample.t_us < previous.t_us) {
