@@ -8,6 +8,7 @@ if(TARGET pdr-server)
     session_test.cpp
     resume_test.cpp
     bad_input_test.cpp
+    hostile_stream_test.cpp
     limits_test.cpp
     shutdown_test.cpp
     live_test.cpp
