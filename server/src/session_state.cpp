@@ -117,9 +117,7 @@ void SessionState::run_estimator(FrameOutput& out) {
     out_of_range += result.status == SampleStatus::rejected_out_of_range;
     backwards += result.status == SampleStatus::rejected_time_backwards;
     gaps += result.status == SampleStatus::gap;
-    if (result.status != SampleStatus::rejected_nonfinite &&
-        result.status != SampleStatus::rejected_out_of_range &&
-        result.status != SampleStatus::rejected_time_backwards) {
+    if (!is_rejected(result.status)) {
       if (!first_t_us_) first_t_us_ = sample.t_us;
       ++rate_check_samples_;
     }

@@ -12,12 +12,6 @@
 namespace pdr::eval {
 namespace {
 
-bool accepted(SampleStatus status) {
-  return status != SampleStatus::rejected_nonfinite &&
-         status != SampleStatus::rejected_out_of_range &&
-         status != SampleStatus::rejected_time_backwards;
-}
-
 std::string path_in(const std::string& dir, const std::string& file) {
   return (std::filesystem::path(dir) / file).string();
 }
@@ -93,7 +87,7 @@ RunOutput run_estimator(const std::vector<ImuSample>& samples, const RunConfig& 
   output.trajectory.p_m.reserve(samples.size());
   for (const ImuSample& sample : samples) {
     const EstimatorOutput out = estimator.update(sample);
-    if (!accepted(out.status)) continue;
+    if (is_rejected(out.status)) continue;
     output.trajectory.t_s.push_back(seconds_from_us(out.pose.t_us));
     output.trajectory.p_m.push_back(out.pose.p_nav_m);
     if (out.step) output.steps.push_back(*out.step);

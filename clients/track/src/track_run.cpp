@@ -56,15 +56,9 @@ const char* estimator_name(const TrackOptions& options) {
   return options.mode == Mode::ekf ? "ekf" : "seed";
 }
 
-bool accepted(SampleStatus status) {
-  return status != SampleStatus::rejected_nonfinite &&
-         status != SampleStatus::rejected_out_of_range &&
-         status != SampleStatus::rejected_time_backwards;
-}
-
 // What --plot draws, gathered during the replay (only when asked: an hour is 360k poses).
 void collect(PlotInput& plot, const EstimatorOutput& output, const Input& input, std::size_t i) {
-  if (!accepted(output.status)) return;
+  if (is_rejected(output.status)) return;
   plot.p_nav_m.push_back(output.pose.p_nav_m);
   if (output.step) plot.step_p_nav_m.push_back(output.step->p_nav_m);
   if (input.recording.truth_p_m.size() == input.recording.samples.size()) {

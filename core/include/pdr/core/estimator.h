@@ -52,6 +52,14 @@ inline constexpr double kMaxGyroRadps = 200.0;   // ~11,500 deg/s
 
 const char* to_string(SampleStatus status);
 
+/// The estimator ignored the sample (non-finite, out of range, earlier than the previous one):
+/// its pose is the held one, and it counts toward no rate or trajectory.
+inline bool is_rejected(SampleStatus status) {
+  return status == SampleStatus::rejected_nonfinite ||
+         status == SampleStatus::rejected_out_of_range ||
+         status == SampleStatus::rejected_time_backwards;
+}
+
 struct EstimatorOutput {
   SampleStatus status = SampleStatus::ok;
   Pose pose;
