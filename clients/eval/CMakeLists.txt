@@ -1,6 +1,7 @@
 # pdr::eval: accuracy metrics and the evaluation over the shared recordings; pdr-eval prints them.
 add_library(pdr_eval
   src/metrics.cpp
+  src/lever_arm.cpp
   src/dataset.cpp
   src/evaluation.cpp
   src/summary.cpp

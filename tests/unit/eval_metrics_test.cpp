@@ -51,7 +51,7 @@ Trajectory transformed_copy(const Trajectory& truth, double yaw_rad, bool mirror
 
 TEST(EvalInterpolation, InterpolatesLinearlyAndClampsOutsideTheSpan) {
   const Trajectory trajectory{{1.0, 2.0, 2.0, 4.0},
-                              {{0, 0, 0}, {2, 4, 6}, {10, 10, 10}, {20, 10, 0}}};
+                              {{0, 0, 0}, {2, 4, 6}, {10, 10, 10}, {20, 10, 0}}, {}};
   const Vec3 mid = pdr::eval::position_at(trajectory, 1.25);
   EXPECT_NEAR(mid.x, 0.5, kTolerance);
   EXPECT_NEAR(mid.y, 1.0, kTolerance);
@@ -108,8 +108,8 @@ TEST(EvalTrajectory, SymmetricSidewaysOffsetGivesKnownRmse) {
   // GIVEN truth offsets (1,0), (-1,0) and an estimate d to the side of both, 0.5 m too high:
   // the offsets cancel in the summed cross product, so the best yaw is 0.
   const double d_m = 0.3;
-  const Trajectory truth{{0, 1, 2}, {{0, 0, 0}, {1, 0, 0}, {-1, 0, 0}}};
-  const Trajectory estimate{{0, 1, 2}, {{0, 0, 0}, {1, d_m, 0.5}, {-1, d_m, 0.5}}};
+  const Trajectory truth{{0, 1, 2}, {{0, 0, 0}, {1, 0, 0}, {-1, 0, 0}}, {}};
+  const Trajectory estimate{{0, 1, 2}, {{0, 0, 0}, {1, d_m, 0.5}, {-1, d_m, 0.5}}, {}};
   const auto error = pdr::eval::trajectory_error(estimate, truth);
   EXPECT_NEAR(error.fit.yaw_rad, 0.0, kTolerance);
   EXPECT_EQ(error.fit.alignment, Alignment::rotation) << "a tie keeps the plain rotation";
@@ -271,6 +271,9 @@ TEST(EvalPipeline, ViconRecordingIsScoredInEveryConfigurationAtBothRates) {
     EXPECT_LT(error->rmse_3d_m, 50.0) << pdr::eval::mode_name(run.config.mode) << " "
                                       << run.rate_hz << " Hz";
     EXPECT_GT(run.diagnostics.steps, 0u);
+    // The marker's offset is fitted for every run; it can only lower the residual.
+    ASSERT_TRUE(error->lever_arm.has_value());
+    EXPECT_LE(error->lever_arm->rmse_3d_m, error->rmse_3d_m + 1e-12);
   }
 }
 

@@ -85,11 +85,13 @@ RunOutput run_estimator(const std::vector<ImuSample>& samples, const RunConfig& 
   RunOutput output;
   output.trajectory.t_s.reserve(samples.size());
   output.trajectory.p_m.reserve(samples.size());
+  output.trajectory.q_nav_from_body.reserve(samples.size());
   for (const ImuSample& sample : samples) {
     const EstimatorOutput out = estimator.update(sample);
     if (is_rejected(out.status)) continue;
     output.trajectory.t_s.push_back(seconds_from_us(out.pose.t_us));
     output.trajectory.p_m.push_back(out.pose.p_nav_m);
+    output.trajectory.q_nav_from_body.push_back(out.pose.q_nav_from_body);
     if (out.step) output.steps.push_back(*out.step);
   }
   output.diagnostics = estimator.diagnostics();
@@ -106,7 +108,11 @@ Metric evaluate(const RunOutput& run, const Truth& truth) {
       for (const Step& step : run.steps) step_p_m.push_back(step.p_nav_m);
       return closed_loop_error(run.trajectory.p_m, step_p_m);
     }
-    case TruthKind::trajectory: return trajectory_error(run.trajectory, truth.trajectory);
+    case TruthKind::trajectory: {
+      TrajectoryError error = trajectory_error(run.trajectory, truth.trajectory);
+      error.lever_arm = fit_lever_arm(run.trajectory, truth.trajectory);
+      return error;
+    }
     case TruthKind::checkpoints: return checkpoint_error(run.trajectory, truth.checkpoints);
     case TruthKind::unsupported: break;
   }

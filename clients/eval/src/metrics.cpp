@@ -27,9 +27,16 @@ Vec3 rotated_about_z(const Vec3& v, double yaw_rad) {
   return {c * v.x - s * v.y, s * v.x + c * v.y, v.z};
 }
 
+void require_non_empty(const Trajectory& trajectory, const char* what) {
+  if (trajectory.p_m.empty() || trajectory.t_s.size() != trajectory.p_m.size())
+    throw std::invalid_argument(std::string(what) + ": empty or times and positions differ");
+}
+
+}  // namespace
+
 // The yaw minimising sum |R e_i - g_i|^2 maximises cos*sum(e.g) + sin*sum(e x g).
-HorizontalFit fit_rotation_only(const std::vector<Vec3>& estimate_m,
-                                const std::vector<Vec3>& truth_m, Alignment alignment) {
+HorizontalFit fit_yaw(const std::vector<Vec3>& estimate_m, const std::vector<Vec3>& truth_m,
+                      Alignment alignment) {
   double sum_dot = 0.0;
   double sum_cross = 0.0;
   for (std::size_t i = 0; i < estimate_m.size(); ++i) {
@@ -44,13 +51,6 @@ HorizontalFit fit_rotation_only(const std::vector<Vec3>& estimate_m,
   }
   return fit;
 }
-
-void require_non_empty(const Trajectory& trajectory, const char* what) {
-  if (trajectory.p_m.empty() || trajectory.t_s.size() != trajectory.p_m.size())
-    throw std::invalid_argument(std::string(what) + ": empty or times and positions differ");
-}
-
-}  // namespace
 
 Vec3 position_at(const Trajectory& trajectory, double t_s) {
   require_non_empty(trajectory, "position_at");
@@ -106,9 +106,9 @@ HorizontalFit fit_horizontal(const std::vector<Vec3>& estimate_offsets_m,
   if (estimate_offsets_m.size() != truth_offsets_m.size())
     throw std::invalid_argument("fit_horizontal: sizes differ");
   const HorizontalFit rotation =
-      fit_rotation_only(estimate_offsets_m, truth_offsets_m, Alignment::rotation);
+      fit_yaw(estimate_offsets_m, truth_offsets_m, Alignment::rotation);
   const HorizontalFit mirror =
-      fit_rotation_only(estimate_offsets_m, truth_offsets_m, Alignment::mirror);
+      fit_yaw(estimate_offsets_m, truth_offsets_m, Alignment::mirror);
   // Ties (e.g. a straight line, which is its own mirror image) keep the plain rotation.
   return mirror.sum_squared_m2 < rotation.sum_squared_m2 ? mirror : rotation;
 }

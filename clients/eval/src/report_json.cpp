@@ -15,6 +15,18 @@ json fit_json(const HorizontalFit& fit) {
   return {{"alignment", to_string(fit.alignment)}, {"yaw_rad", fit.yaw_rad}};
 }
 
+json lever_arm_json(const LeverArmFit& l) {
+  return {{"observable", l.observable},
+          {"lever_body_m", vec3(l.lever_body_m)},
+          {"fit", fit_json(l.fit)},
+          {"rmse_3d_m", l.rmse_3d_m},
+          {"rmse_horizontal_m", l.rmse_horizontal_m},
+          {"held_out_rmse_3d_m", l.held_out_rmse_3d_m},
+          {"held_out_plain_rmse_3d_m", l.held_out_plain_rmse_3d_m},
+          {"lever_first_half_body_m", vec3(l.lever_first_half_body_m)},
+          {"lever_second_half_body_m", vec3(l.lever_second_half_body_m)}};
+}
+
 json metric_json(const Metric& metric) {
   if (const auto* e = std::get_if<ClosedLoopError>(&metric))
     return {{"kind", "closed_loop"},
@@ -23,12 +35,15 @@ json metric_json(const Metric& metric) {
             {"path_length_m", e->path_length_m},
             {"horizontal_percent", e->horizontal_percent},
             {"distance_3d_percent", e->distance_3d_percent}};
-  if (const auto* e = std::get_if<TrajectoryError>(&metric))
-    return {{"kind", "trajectory"},
-            {"rmse_3d_m", e->rmse_3d_m},
-            {"rmse_horizontal_m", e->rmse_horizontal_m},
-            {"samples", e->samples},
-            {"fit", fit_json(e->fit)}};
+  if (const auto* e = std::get_if<TrajectoryError>(&metric)) {
+    json j = {{"kind", "trajectory"},
+              {"rmse_3d_m", e->rmse_3d_m},
+              {"rmse_horizontal_m", e->rmse_horizontal_m},
+              {"samples", e->samples},
+              {"fit", fit_json(e->fit)}};
+    if (e->lever_arm) j["lever_arm"] = lever_arm_json(*e->lever_arm);
+    return j;
+  }
   if (const auto* e = std::get_if<CheckpointError>(&metric))
     return {{"kind", "checkpoints"},
             {"mean_m", e->mean_m},

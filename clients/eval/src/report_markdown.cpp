@@ -137,6 +137,41 @@ void write_alignments(std::ostream& out, const std::vector<RecordingResult>& res
   if (!lines.empty()) out << "\n## Alignment that fitted (yaw applied to the estimate)\n\n" << lines;
 }
 
+std::string centimetres(const Vec3& v_m) {
+  constexpr double kCentiPerUnit = 1e2;
+  return fixed(v_m.x * kCentiPerUnit, 1) + ", " + fixed(v_m.y * kCentiPerUnit, 1) + ", " +
+         fixed(v_m.z * kCentiPerUnit, 1);
+}
+
+void write_lever_arms(std::ostream& out, const std::vector<RecordingResult>& results) {
+  std::string rows;
+  for (const RecordingResult& recording : results) {
+    for (const RunResult& run : recording.runs) {
+      const auto* e = std::get_if<TrajectoryError>(&run.metric);
+      if (!e || !e->lever_arm) continue;
+      const LeverArmFit& l = *e->lever_arm;
+      rows += "| " + recording.info.name + " | " + rate_label(run) + " | " +
+              config_label(run.config) + " | " + fixed(e->rmse_3d_m, 3) + " | " +
+              (l.observable ? centimetres(l.lever_body_m) : std::string("not observable")) +
+              " | " + fixed(l.rmse_3d_m, 3) + " (horiz " + fixed(l.rmse_horizontal_m, 3) + ") | " +
+              fixed(l.held_out_plain_rmse_3d_m, 3) + " / " + fixed(l.held_out_rmse_3d_m, 3) +
+              " | " + centimetres(l.lever_first_half_body_m) + " / " +
+              centimetres(l.lever_second_half_body_m) + " |\n";
+    }
+  }
+  if (rows.empty()) return;
+  out << "\n## Motion-capture truth: the marker's offset from the IMU\n\n"
+         "The truth is a marker's position, not the IMU's: a fixed offset in body axes (the lever "
+         "arm) moves the marker relative to the IMU whenever the foot pitches or turns. Here it is "
+         "fitted (3 parameters, with the heading) beside the RMSE as scored above. Held out: the "
+         "offset fitted on one half of the recording scores the other half, heading refitted "
+         "there; without / with the offset.\n\n"
+         "| recording | rate | run | RMSE as scored, m | lever arm x, y, z, cm | RMSE with it, m "
+         "| held out: without / with, m | lever arm of each half, cm |\n"
+         "|---|---|---|---|---|---|---|---|\n"
+      << rows;
+}
+
 std::string calibration_cell(const CalibrationResult& c) {
   std::string text = to_string(c.status);
   if (c.status != CalibrationStatus::calibrated) return text + " | - | - | -";
@@ -177,6 +212,7 @@ void write_markdown(std::ostream& out, const std::vector<RecordingResult>& resul
   write_accuracy(out, results);
   write_summary(out, results);
   write_alignments(out, results);
+  write_lever_arms(out, results);
   write_calibrations(out, results);
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 #include "pdr/core/types.h"
@@ -15,6 +16,7 @@ namespace pdr::eval {
 struct Trajectory {
   std::vector<double> t_s;
   std::vector<Vec3> p_m;
+  std::vector<Quat> q_nav_from_body;  ///< empty, or one attitude per position (estimates)
 };
 
 /// Linear interpolation in time; clamped to the first/last position outside the time span.
@@ -61,20 +63,52 @@ struct HorizontalFit {
 HorizontalFit fit_horizontal(const std::vector<Vec3>& estimate_offsets_m,
                              const std::vector<Vec3>& truth_offsets_m);
 
+/// The least-squares yaw for one alignment (closed form); fit_horizontal tries both.
+HorizontalFit fit_yaw(const std::vector<Vec3>& estimate_offsets_m,
+                      const std::vector<Vec3>& truth_offsets_m, Alignment alignment);
+
 /// Applies the fit to one offset (mirror first, then yaw); z is kept.
 Vec3 apply_fit(const HorizontalFit& fit, const Vec3& estimate_offset_m);
+
+/// Motion capture tracks a marker, not the IMU's sensing point. The two are a fixed offset
+/// apart in body axes (the lever arm), so the marker moves relative to the IMU whenever the foot
+/// pitches or turns, by up to twice the offset. This fit estimates that offset together with
+/// the heading, to tell the rig's geometry apart from the estimator's error.
+struct LeverArmFit {
+  bool observable = false;      ///< false: the attitude hardly changed, no offset was fitted
+  Vec3 lever_body_m;            ///< marker minus IMU, in the estimate's body axes
+  HorizontalFit fit;            ///< heading (and mirror) fitted together with the offset
+  double rmse_3d_m = 0.0;
+  double rmse_horizontal_m = 0.0;
+  /// Held-out check: the offset fitted on the first half (by time) scores the second half and
+  /// the other way round; only the heading is refitted on the scored half. Pooled over both.
+  double held_out_rmse_3d_m = 0.0;
+  double held_out_plain_rmse_3d_m = 0.0;  ///< the same halves, heading refitted, no offset
+  Vec3 lever_first_half_body_m;
+  Vec3 lever_second_half_body_m;
+};
 
 struct TrajectoryError {
   double rmse_3d_m = 0.0;
   double rmse_horizontal_m = 0.0;
   HorizontalFit fit;
   std::size_t samples = 0;  ///< truth samples compared
+  /// Only when the estimate carries its attitudes (fit_lever_arm).
+  std::optional<LeverArmFit> lever_arm;
 };
 
 /// RMSE against a truth trajectory, after moving the estimate's start onto the truth's first
 /// position and fitting the heading about it. The estimate is interpolated at the truth times.
 /// Throws std::invalid_argument if either trajectory is empty.
 TrajectoryError trajectory_error(const Trajectory& estimate, const Trajectory& truth);
+
+/// The scoring of trajectory_error (same start, estimate interpolated at the truth times) with
+/// a lever arm from the IMU to the marker fitted as well: truth offset = A (estimate offset +
+/// (R(t) - R(t0)) l), A the heading (and mirror), R the estimate's attitude (its rotation
+/// matrix interpolated linearly, as the positions are). Least squares over l and the heading,
+/// alternating the closed form of each. Throws std::invalid_argument if either trajectory is
+/// empty or the estimate has no attitude per position.
+LeverArmFit fit_lever_arm(const Trajectory& estimate, const Trajectory& truth);
 
 /// A footprint measured on the floor: horizontal position at a time, floor-plan axes.
 struct Checkpoint {
