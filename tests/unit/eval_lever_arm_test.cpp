@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "pdr/eval/evaluation.h"
 #include "pdr/eval/metrics.h"
 
 namespace {
@@ -117,6 +118,26 @@ TEST(EvalLeverArm, NeedsAnAttitudePerPosition) {
   estimate.q_nav_from_body.pop_back();
   EXPECT_THROW(pdr::eval::fit_lever_arm(estimate, truth), std::invalid_argument);
   EXPECT_THROW(pdr::eval::fit_lever_arm(Trajectory{}, truth), std::invalid_argument);
+}
+
+TEST(EvalLeverArm, CalibratingSamplesTakeTheFirstTrackedAttitude) {
+  // GIVEN a tilted IMU at rest for 3 s (the estimator calibrates over its first second and has
+  // no attitude of its own until then)
+  std::vector<pdr::ImuSample> samples;
+  for (int i = 0; i <= 300; ++i)
+    samples.push_back({i * 10'000, {2.0, 1.0, 9.55}, {0.001, -0.002, 0.0005}});
+  // WHEN run as pdr-eval runs it
+  const auto run = pdr::eval::run_estimator(samples, {pdr::Mode::ekf, true});
+  // THEN every pose has an attitude, those of the calibration window the first tracked one: a
+  // jump from the identity there would be a rotation that never happened
+  const auto& q = run.trajectory.q_nav_from_body;
+  ASSERT_EQ(q.size(), samples.size());
+  ASSERT_EQ(run.calibration.status, pdr::CalibrationStatus::calibrated);
+  const auto first_tracked = static_cast<std::size_t>(run.calibration.window_end_us / 10'000) + 1;
+  ASSERT_LT(first_tracked, q.size());
+  EXPECT_EQ(q.front().w, q[first_tracked].w);
+  EXPECT_EQ(q.front().x, q[first_tracked].x);
+  EXPECT_GT(std::abs(q.front().x) + std::abs(q.front().y), 0.05) << "tilted, not the identity";
 }
 
 }  // namespace
