@@ -31,8 +31,9 @@ bool StationaryCalibration::update(const ImuSample& sample) {
   }
   if (is_motion(sample) && window_.size() >= 2) {
     // Walking started before a still window came: track from here, with no bias.
-    finish(window_stats(), settings_.enabled ? CalibrationStatus::no_still_window
-                                             : CalibrationStatus::disabled);
+    finish(window_stats(),
+           settings_.enabled ? CalibrationStatus::no_still_window : CalibrationStatus::disabled,
+           sample.t_us);
     return true;
   }
   window_.push_back(sample);
@@ -90,13 +91,13 @@ bool StationaryCalibration::is_still(const WindowStats& stats) const {
          stats.gyro_mean.norm() < settings_.max_gyro_mean_radps && g > 7.0 && g < 12.5;
 }
 
-Eigen::Vector3d StationaryCalibration::accel_mean_in_last_frame() const {
+Eigen::Vector3d StationaryCalibration::accel_mean_in_frame_of(std::size_t last) const {
   // Walk back from the last sample: r_last_from_i turns sample i's body axes into the last
   // sample's, by the rotation the gyro measured in between (raw: the bias is not known here,
   // and a few mrad/s is small against the rotation this removes).
   Eigen::Matrix3d r_last_from_i = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d sum = to_eigen(window_.back().accel_mps2);
-  for (std::size_t i = window_.size() - 1; i-- > 0;) {
+  Eigen::Vector3d sum = to_eigen(window_[last].accel_mps2);
+  for (std::size_t i = last; i-- > 0;) {
     const ImuSample& a = window_[i];
     const ImuSample& b = window_[i + 1];
     const Eigen::Vector3d rate_radps = 0.5 * (to_eigen(a.gyro_radps) + to_eigen(b.gyro_radps));
@@ -104,20 +105,31 @@ Eigen::Vector3d StationaryCalibration::accel_mean_in_last_frame() const {
     r_last_from_i = r_last_from_i * rotation_exp(-rate_radps * seconds_from_us(b.t_us - a.t_us));
     sum += r_last_from_i * to_eigen(a.accel_mps2);
   }
-  return sum / static_cast<double>(window_.size());
+  return sum / static_cast<double>(last + 1);
 }
 
-void StationaryCalibration::finish(const WindowStats& stats, CalibrationStatus status) {
+void StationaryCalibration::finish(const WindowStats& stats, CalibrationStatus status,
+                                   std::optional<std::int64_t> walking_t_us) {
   result_.status = status;
   const bool use_bias = status == CalibrationStatus::calibrated;
   result_.gyro_bias_radps = use_bias ? to_vec3(stats.gyro_mean) : Vec3{};
-  // Tracking starts from the attitude at the window's end, not its middle: a window that ends
-  // because walking began (no still window) often holds a slow roll of the foot (vicon
+  // Walking ended the window: tracking starts at the last sample at least motion_lookback_s
+  // before the first sample of walking (or the window's first), so the heel-off that comes
+  // before the motion test fires is integrated too. The samples from there on are the lead-in.
+  std::size_t start = window_.size() - 1;
+  lead_in_.clear();
+  if (walking_t_us && settings_.motion_lookback_s > 0.0) {
+    const auto lookback_us = static_cast<std::int64_t>(settings_.motion_lookback_s * 1e6);
+    while (start > 0 && window_[start].t_us > *walking_t_us - lookback_us) --start;
+    lead_in_.assign(window_.begin() + static_cast<std::ptrdiff_t>(start), window_.end());
+  }
+  // Tracking starts from the attitude at that sample, not the window's middle: a window that
+  // ends because walking began (no still window) often holds a slow roll of the foot (vicon
   // 2018-02-09: 0.05-0.2 rad/s over its last second, ~6 degrees in all), and the plain mean
   // would start the filter tilted by it. A still window's gyro mean is bias, not rotation:
   // its plain mean is kept (the paper's).
   const Eigen::Vector3d accel_mean =
-      is_still(stats) ? stats.accel_mean : accel_mean_in_last_frame();
+      is_still(stats) ? stats.accel_mean : accel_mean_in_frame_of(start);
   result_.accel_mean_mps2 = to_vec3(accel_mean);
   result_.gravity_mps2 = accel_mean.norm();
   result_.accel_noise_mps2 = stats.accel_std.maxCoeff();

@@ -2,11 +2,13 @@
 // the device is really still, then take the mean gyro as the bias and the mean specific force as
 // the gravity direction (initial roll/pitch) and magnitude. The paper averages the first second
 // blindly; a foot that moves in that second would turn the motion into a wrong bias. If walking
-// starts before a still window came, tracking starts there without a bias (reported as such),
-// from the attitude at the end of the last window (its rotation taken out of the mean).
+// starts before a still window came, tracking starts without a bias (reported as such) shortly
+// before the walking began, from the attitude there (the window's rotation taken out of the mean).
 #pragma once
 
 #include <deque>
+#include <optional>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -25,14 +27,22 @@ class StationaryCalibration {
   bool finished() const { return result_.status != CalibrationStatus::waiting; }
   const CalibrationResult& result() const { return result_; }
 
+  /// Set when walking ended the calibration (no still window came): the samples from where
+  /// tracking starts (the first, motion_lookback_s before walking began; the attitude of
+  /// result() is at it) to the last one calibrated. The tracker integrates the rest at once.
+  /// Empty otherwise: tracking starts at the window's end.
+  const std::vector<ImuSample>& lead_in() const { return lead_in_; }
+
  private:
   struct WindowStats;
   WindowStats window_stats() const;
   bool is_still(const WindowStats& stats) const;
   bool is_motion(const ImuSample& sample) const;
-  /// Mean specific force of the window in the body axes of its last sample, m/s^2.
-  Eigen::Vector3d accel_mean_in_last_frame() const;
-  void finish(const WindowStats& stats, CalibrationStatus status);
+  /// Mean specific force of window samples [0, last] in the body axes of sample `last`, m/s^2.
+  Eigen::Vector3d accel_mean_in_frame_of(std::size_t last) const;
+  /// walking_t_us: the first sample of walking, if that is what ended the calibration.
+  void finish(const WindowStats& stats, CalibrationStatus status,
+              std::optional<std::int64_t> walking_t_us = std::nullopt);
 
   CalibrationSettings settings_;
   std::int64_t window_us_;
@@ -41,6 +51,7 @@ class StationaryCalibration {
   std::int64_t first_t_us_ = 0;
   bool seen_first_ = false;
   CalibrationResult result_;
+  std::vector<ImuSample> lead_in_;
 };
 
 }  // namespace pdr::detail

@@ -43,7 +43,15 @@ bool within(const Vec3& v, double limit) {
 }  // namespace
 
 struct Estimator::Impl {
-  explicit Impl(const EstimatorSettings& s) : settings(s), calibration(s.calibration) {}
+  explicit Impl(const EstimatorSettings& s) : settings(s), calibration(calibration_settings(s)) {}
+
+  // The lead-in before walking is for the foot's heel-off; the hand-held tracker starts at the
+  // first sample of motion, as it was fitted.
+  static CalibrationSettings calibration_settings(const EstimatorSettings& s) {
+    CalibrationSettings c = s.calibration;
+    if (s.placement == Placement::handheld) c.motion_lookback_s = 0.0;
+    return c;
+  }
 
   EstimatorOutput update(const ImuSample& sample);
   void start_tracking();
@@ -87,8 +95,22 @@ EstimatorOutput Estimator::Impl::update(const ImuSample& sample) {
 }
 
 EstimatorOutput Estimator::Impl::calibrate(const ImuSample& sample) {
-  if (calibration.update(sample)) start_tracking();
-  return {SampleStatus::calibrating, pose(sample.t_us, true), std::nullopt};
+  if (!calibration.update(sample)) return {SampleStatus::calibrating, pose(sample.t_us, true), std::nullopt};
+  start_tracking();
+  const std::vector<ImuSample>& lead_in = calibration.lead_in();
+  if (lead_in.empty()) return {SampleStatus::calibrating, pose(sample.t_us, true), std::nullopt};
+  // Walking ended the calibration: tracking starts shortly before it began. The lead-in's poses
+  // went out at the origin already; integrated now, their motion is in this sample's pose.
+  previous = lead_in.front();
+  std::optional<Step> lead_in_step;
+  for (std::size_t i = 1; i < lead_in.size(); ++i) {
+    const EstimatorOutput out = track(lead_in[i]);
+    if (out.step) lead_in_step = out.step;
+    previous = lead_in[i];
+  }
+  EstimatorOutput out = track(sample);
+  if (!out.step) out.step = lead_in_step;
+  return out;
 }
 
 void Estimator::Impl::start_tracking() {

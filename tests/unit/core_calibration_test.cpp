@@ -110,7 +110,7 @@ TEST(StationaryCalibration, WobblingRotationIsNotStill) {
   EXPECT_EQ(cal.result().status, CalibrationStatus::waiting);
 }
 
-TEST(StationaryCalibration, AFootRollingBeforeItsFirstStepStartsFromTheAttitudeAtTheEnd) {
+TEST(StationaryCalibration, AFootRollingBeforeItsFirstStepStartsFromTheAttitudeAtTheLeadIn) {
   // GIVEN a sensor rolling about x at 0.08 rad/s for 1.5 s (too much spread to be still), gravity
   // seen turning with it, then a swing
   constexpr double kRateRadps = 0.08;
@@ -134,12 +134,37 @@ TEST(StationaryCalibration, AFootRollingBeforeItsFirstStepStartsFromTheAttitudeA
   swing.accel_mps2 = {0.0, 0.0, kGravityMps2};
   swing.gyro_radps = {0.0, 3.0, 0.0};
   ASSERT_TRUE(cal.update(swing));
-  // THEN the initial roll is the one of the window's last sample (0.12 rad), not its mean
-  // (0.08 rad, half a second earlier), and gravity keeps its magnitude
+  // THEN tracking starts motion_lookback_s (0.2 s) before the swing, the samples from there on
+  // are the lead-in, and the initial roll is the one at its first sample (0.10 rad), not the
+  // window's mean (0.08 rad, 0.3 s earlier); gravity keeps its magnitude
   const CalibrationResult& r = cal.result();
   EXPECT_EQ(r.status, CalibrationStatus::no_still_window);
-  EXPECT_NEAR(r.roll_rad, kRateRadps * seconds_from_us(r.window_end_us), 1e-6);
+  const std::vector<ImuSample>& lead_in = cal.lead_in();
+  ASSERT_FALSE(lead_in.empty());
+  EXPECT_EQ(lead_in.front().t_us, swing.t_us - 200'000);
+  EXPECT_EQ(lead_in.back().t_us, last_t_us);
+  EXPECT_NEAR(r.roll_rad, kRateRadps * seconds_from_us(lead_in.front().t_us), 1e-6);
   EXPECT_NEAR(r.gravity_mps2, kGravityMps2, 1e-6);
+}
+
+TEST(StationaryCalibration, AStillWindowOrNoLookbackHasNoLeadIn) {
+  // GIVEN a still second, and separately the rolling foot of the test above with no lookback
+  StationaryCalibration still(CalibrationSettings{});
+  bool done = false;
+  for (int k = 0; k < 200 && !done; ++k) done = still.update(still_sample(k * 10'000, {0.01, 0, 0}, k));
+  ASSERT_TRUE(done);
+  CalibrationSettings no_lookback;
+  no_lookback.motion_lookback_s = 0.0;
+  StationaryCalibration walking(no_lookback);
+  for (int k = 0; k < 30; ++k) walking.update(still_sample(k * 10'000, {0.01, 0, 0}, k));
+  ImuSample swing = still_sample(30 * 10'000, {0.01, 0, 0}, 30);
+  swing.gyro_radps = {0.0, 3.0, 0.0};
+  ASSERT_TRUE(walking.update(swing));
+  // THEN tracking starts where the calibration ended, as before the lead-in existed
+  EXPECT_EQ(still.result().status, CalibrationStatus::calibrated);
+  EXPECT_TRUE(still.lead_in().empty());
+  EXPECT_EQ(walking.result().status, CalibrationStatus::no_still_window);
+  EXPECT_TRUE(walking.lead_in().empty());
 }
 
 }  // namespace

@@ -68,6 +68,29 @@ TEST_P(EstimatorAtRate, WalkWithStopsCountsEveryStrideAndClosesTheLoop) {
 
 INSTANTIATE_TEST_SUITE_P(Rates, EstimatorAtRate, ::testing::Values(100.0, 200.0, 400.0));
 
+TEST(Estimator, AWalkThatStartsBeforeAStillWindowIsTrackedFromBeforeTheFirstHeelOff) {
+  // GIVEN a foot that stands for only 0.5 s (no 1-s still window) before its first heel-off
+  sim::FootWalkSettings settings;
+  settings.still_start_s = 0.5;
+  settings.leg_m = 10.0;
+  const sim::FootWalk walk = sim::simulate_foot_walk(settings);
+  // WHEN tracked with the default lead-in and with none (start at the first sample of motion)
+  const auto end_error_m = [&](double lookback_s) {
+    EstimatorSettings s;
+    s.calibration.motion_lookback_s = lookback_s;
+    Estimator estimator(s);
+    Pose last;
+    for (const ImuSample& sample : walk.samples) last = estimator.update(sample).pose;
+    EXPECT_EQ(estimator.calibration().status, CalibrationStatus::no_still_window);
+    const Vec3& truth = walk.p_nav_m.back();
+    return std::hypot(last.p_nav_m.x - truth.x, last.p_nav_m.y - truth.y);
+  };
+  const double with_lead_in_m = end_error_m(EstimatorSettings{}.calibration.motion_lookback_s);
+  const double without_m = end_error_m(0.0);
+  // THEN the heel-off before the motion test is integrated: the whole walk is not shifted by it
+  EXPECT_LT(with_lead_in_m, 0.5 * without_m) << with_lead_in_m << " m vs " << without_m << " m";
+}
+
 TEST(Estimator, IsDeterministic) {
   sim::FootWalkSettings settings;
   settings.leg_m = 10.0;

@@ -23,7 +23,7 @@ const char* to_string(CalibrationStatus status);
 struct CalibrationResult {
   CalibrationStatus status = CalibrationStatus::waiting;
   Vec3 gyro_bias_radps;            ///< mean gyro over the still window (zero otherwise)
-  Vec3 accel_mean_mps2;            ///< mean specific force over the window, body axes at its end
+  Vec3 accel_mean_mps2;            ///< mean specific force over the window, body axes where tracking starts
   double gravity_mps2 = 0.0;       ///< |accel_mean|: measured gravity (with scale error)
   double accel_noise_mps2 = 0.0;   ///< largest per-axis accelerometer std in the window
   double gyro_noise_radps = 0.0;   ///< largest per-axis gyro std in the window

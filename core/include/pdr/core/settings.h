@@ -34,6 +34,12 @@ struct CalibrationSettings {
   double motion_gyro_radps = 0.5;   ///< a rate above this is walking: stop waiting, track
   double motion_accel_mps2 = 2.0;   ///< so is |f| further than this from nominal gravity
   double timeout_s = 15.0;          ///< give up waiting for a still window after this, s
+  /// Walking began before a still window came: tracking starts this long before the first
+  /// sample of walking, s. The motion test (motion_gyro_radps) fires once the heel is already
+  /// lifting: the rate climbs from the foot's rocking to 0.5 rad/s over the 0.04-0.1 s before
+  /// (walk-33, vicon 2018-02-09); starting at the test lost the first 4 cm of vicon-2018's walk.
+  /// 0: start at the first sample of walking (the hand-held tracker always does).
+  double motion_lookback_s = 0.2;
 };
 
 // The detector and filter defaults below were fitted once, jointly, on all the foot-mounted
