@@ -36,7 +36,9 @@ struct CalibrationResult {
 
 enum class SampleStatus {
   ok,
-  calibrating,          ///< consumed by the calibration; pose held at the origin
+  calibrating,          ///< consumed by the calibration; pose held at the origin (if walking
+                        ///< ends the calibration, its last motion_lookback_s are integrated
+                        ///< then, into the next pose)
   rejected_nonfinite,   ///< NaN or infinity in the sample: ignored
   rejected_time_backwards,  ///< earlier than the previous sample: ignored
   gap,                  ///< accepted, but the time step was too long to integrate across
