@@ -55,7 +55,10 @@ struct Estimator::Impl {
 
   EstimatorOutput update(const ImuSample& sample);
   void start_tracking();
-  EstimatorOutput calibrate(const ImuSample& sample);
+  // Runs for the first second or so only: kept out of line so that the tracking path stays
+  // tight (with the lead-in inlined into update(), `seed` measured 100-102 ns a sample against
+  // 82-83 ns before, builds interleaved; out of line, the same as before).
+  [[gnu::noinline, gnu::cold]] EstimatorOutput calibrate(const ImuSample& sample);
   EstimatorOutput track(const ImuSample& sample);
   Pose pose(std::int64_t t_us, bool stance) const;
 
