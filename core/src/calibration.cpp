@@ -30,7 +30,8 @@ bool StationaryCalibration::update(const ImuSample& sample) {
     seen_first_ = true;
   }
   if (is_motion(sample) && window_.size() >= 2) {
-    // Walking started before a still window came: track from here, with no bias.
+    // Walking started before a still window came: track, with no bias, from shortly before
+    // this sample (the lead-in, in finish).
     finish(window_stats(),
            settings_.enabled ? CalibrationStatus::no_still_window : CalibrationStatus::disabled,
            sample.t_us);

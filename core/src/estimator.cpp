@@ -98,10 +98,14 @@ EstimatorOutput Estimator::Impl::update(const ImuSample& sample) {
 }
 
 EstimatorOutput Estimator::Impl::calibrate(const ImuSample& sample) {
-  if (!calibration.update(sample)) return {SampleStatus::calibrating, pose(sample.t_us, true), std::nullopt};
+  // After start_tracking() the held pose carries the initial attitude.
+  const auto calibrating = [&] {
+    return EstimatorOutput{SampleStatus::calibrating, pose(sample.t_us, true), std::nullopt};
+  };
+  if (!calibration.update(sample)) return calibrating();
   start_tracking();
   const std::vector<ImuSample>& lead_in = calibration.lead_in();
-  if (lead_in.empty()) return {SampleStatus::calibrating, pose(sample.t_us, true), std::nullopt};
+  if (lead_in.empty()) return calibrating();
   // Walking ended the calibration: tracking starts shortly before it began. The lead-in's poses
   // went out at the origin already; integrated now, their motion is in this sample's pose.
   previous = lead_in.front();
