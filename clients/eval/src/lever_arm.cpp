@@ -6,15 +6,17 @@
 #include <utility>
 #include <vector>
 
+#include "offsets.h"
 #include "pdr/eval/metrics.h"
 
 namespace pdr::eval {
 namespace {
 
-Vec3 plus(const Vec3& a, const Vec3& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-Vec3 minus(const Vec3& a, const Vec3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-Vec3 scaled(const Vec3& a, double k) { return {k * a.x, k * a.y, k * a.z}; }
-double dot(const Vec3& a, const Vec3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+using detail::dot;
+using detail::minus;
+using detail::plus;
+using detail::scaled;
+
 double norm_sq(const Vec3& a) { return dot(a, a); }
 
 // The columns of R_nav_from_body: R l = l.x c0 + l.y c1 + l.z c2.
@@ -34,10 +36,8 @@ Vec3 unapply_fit(const HorizontalFit& fit, const Vec3& v) {
 }
 
 // Everything the fit needs at one truth time, as offsets from the start.
-struct Points {
-  std::vector<Vec3> estimate_m;           // e_i
-  std::vector<Vec3> truth_m;              // g_i
-  std::vector<std::array<Vec3, 3>> d;     // columns of R(t_i) - R(t_0)
+struct Points : detail::StartOffsets {  // estimate_m: e_i, truth_m: g_i
+  std::vector<std::array<Vec3, 3>> d;   // columns of R(t_i) - R(t_0)
 };
 
 Points points_of(const Trajectory& estimate, const Trajectory& truth) {
@@ -52,19 +52,14 @@ Points points_of(const Trajectory& estimate, const Trajectory& truth) {
     const auto r = rotation_columns(q);
     for (int k = 0; k < 3; ++k) columns[k].p_m.push_back(r[k]);
   }
-  const double t0_s = truth.t_s.front();
-  const Vec3 estimate_start_m = position_at(estimate, t0_s);
   std::array<Vec3, 3> r0;
-  for (int k = 0; k < 3; ++k) r0[k] = position_at(columns[k], t0_s);
+  for (int k = 0; k < 3; ++k) r0[k] = position_at(columns[k], truth.t_s.front());
 
   Points p;
+  static_cast<detail::StartOffsets&>(p) = detail::offsets_from_start(estimate, truth);
   const std::size_t n = truth.p_m.size();
-  p.estimate_m.resize(n);
-  p.truth_m.resize(n);
   p.d.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    p.estimate_m[i] = minus(position_at(estimate, truth.t_s[i]), estimate_start_m);
-    p.truth_m[i] = minus(truth.p_m[i], truth.p_m.front());
     for (int k = 0; k < 3; ++k) p.d[i][k] = minus(position_at(columns[k], truth.t_s[i]), r0[k]);
   }
   return p;

@@ -6,10 +6,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "offsets.h"
+
 namespace pdr::eval {
 namespace {
 
-Vec3 minus(const Vec3& a, const Vec3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+using detail::minus;
 
 double horizontal_norm_m(const Vec3& v) { return std::hypot(v.x, v.y); }
 
@@ -123,13 +125,9 @@ TrajectoryError trajectory_error(const Trajectory& estimate, const Trajectory& t
   require_non_empty(estimate, "trajectory_error estimate");
   require_non_empty(truth, "trajectory_error truth");
   const std::size_t n = truth.p_m.size();
-  const Vec3 estimate_start_m = position_at(estimate, truth.t_s.front());
-  std::vector<Vec3> estimate_offsets_m(n);
-  std::vector<Vec3> truth_offsets_m(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    estimate_offsets_m[i] = minus(position_at(estimate, truth.t_s[i]), estimate_start_m);
-    truth_offsets_m[i] = minus(truth.p_m[i], truth.p_m.front());
-  }
+  const detail::StartOffsets offsets = detail::offsets_from_start(estimate, truth);
+  const std::vector<Vec3>& estimate_offsets_m = offsets.estimate_m;
+  const std::vector<Vec3>& truth_offsets_m = offsets.truth_m;
 
   TrajectoryError error;
   error.fit = fit_horizontal(estimate_offsets_m, truth_offsets_m);
