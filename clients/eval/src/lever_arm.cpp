@@ -85,6 +85,35 @@ Sums residual(const Points& p, const std::vector<std::size_t>& idx, const Horizo
   return s;
 }
 
+// Solves the n x n system a x = b (n <= 4) by Gaussian elimination with partial pivoting; a and
+// b are overwritten. det, if given, gets the determinant of a (the pivots' product, signed).
+template <int N>
+bool solve_small(double (&a)[N][N], double (&b)[N], double (&x)[N], double* det = nullptr) {
+  double product = 1.0;
+  for (int col = 0; col < N; ++col) {
+    int pivot = col;
+    for (int row = col + 1; row < N; ++row)
+      if (std::abs(a[row][col]) > std::abs(a[pivot][col])) pivot = row;
+    if (!(std::abs(a[pivot][col]) > 0.0)) return false;
+    if (pivot != col) product = -product;
+    std::swap(a[col], a[pivot]);
+    std::swap(b[col], b[pivot]);
+    product *= a[col][col];
+    for (int row = col + 1; row < N; ++row) {
+      const double f = a[row][col] / a[col][col];
+      for (int k = col; k < N; ++k) a[row][k] -= f * a[col][k];
+      b[row] -= f * b[col];
+    }
+  }
+  for (int row = N - 1; row >= 0; --row) {
+    double sum = b[row];
+    for (int k = row + 1; k < N; ++k) sum -= a[row][k] * x[k];
+    x[row] = sum / a[row][row];
+  }
+  if (det) *det = product;
+  return true;
+}
+
 // Least-squares l for a fixed heading: (sum D^T D) l = sum D^T (A^-1 g - e). Returns false when
 // the normal matrix is near singular (attitude nearly constant: the offset is not observable).
 bool solve_lever(const Points& p, const std::vector<std::size_t>& idx, const HorizontalFit& fit,
@@ -98,21 +127,14 @@ bool solve_lever(const Points& p, const std::vector<std::size_t>& idx, const Hor
       for (int k = 0; k < 3; ++k) n[j][k] += dot(p.d[i][j], p.d[i][k]);
     }
   }
-  // Cramer's rule on the symmetric 3x3.
-  const double c00 = n[1][1] * n[2][2] - n[1][2] * n[2][1];
-  const double c01 = n[1][2] * n[2][0] - n[1][0] * n[2][2];
-  const double c02 = n[1][0] * n[2][1] - n[1][1] * n[2][0];
-  const double det = n[0][0] * c00 + n[0][1] * c01 + n[0][2] * c02;
   const double trace = n[0][0] + n[1][1] + n[2][2];
+  double x[3] = {};
+  double det = 0.0;
+  if (!solve_small(n, b, x, &det)) return false;
   // Every direction of l must move the marker: the smallest eigenvalue bounds det from above
   // by lambda_min * trace^2, so this refuses a rank-deficient system relative to its own scale.
   if (!(trace > 0.0) || !(det > 1e-6 * trace * trace * trace)) return false;
-  const double c11 = n[0][0] * n[2][2] - n[0][2] * n[2][0];
-  const double c12 = n[0][1] * n[2][0] - n[0][0] * n[2][1];
-  const double c22 = n[0][0] * n[1][1] - n[0][1] * n[1][0];
-  // The inverse of a symmetric matrix is its cofactor matrix (symmetric too) over det.
-  l = {(c00 * b[0] + c01 * b[1] + c02 * b[2]) / det, (c01 * b[0] + c11 * b[1] + c12 * b[2]) / det,
-       (c02 * b[0] + c12 * b[1] + c22 * b[2]) / det};
+  l = {x[0], x[1], x[2]};
   return true;
 }
 
@@ -127,30 +149,6 @@ HorizontalFit heading_for(const Points& p, const std::vector<std::size_t>& idx, 
     g.push_back(p.truth_m[i]);
   }
   return fit_yaw(e, g, alignment);
-}
-
-// Solves the n x n system a x = b (n <= 4) by Gaussian elimination with partial pivoting.
-template <int N>
-bool solve_small(double (&a)[N][N], double (&b)[N], double (&x)[N]) {
-  for (int col = 0; col < N; ++col) {
-    int pivot = col;
-    for (int row = col + 1; row < N; ++row)
-      if (std::abs(a[row][col]) > std::abs(a[pivot][col])) pivot = row;
-    if (!(std::abs(a[pivot][col]) > 0.0)) return false;
-    std::swap(a[col], a[pivot]);
-    std::swap(b[col], b[pivot]);
-    for (int row = col + 1; row < N; ++row) {
-      const double f = a[row][col] / a[col][col];
-      for (int k = col; k < N; ++k) a[row][k] -= f * a[col][k];
-      b[row] -= f * b[col];
-    }
-  }
-  for (int row = N - 1; row >= 0; --row) {
-    double sum = b[row];
-    for (int k = row + 1; k < N; ++k) sum -= a[row][k] * x[k];
-    x[row] = sum / a[row][row];
-  }
-  return true;
 }
 
 struct Solution {
