@@ -86,25 +86,23 @@ RunOutput run_estimator(const std::vector<ImuSample>& samples, const RunConfig& 
   output.trajectory.t_s.reserve(samples.size());
   output.trajectory.p_m.reserve(samples.size());
   output.trajectory.q_nav_from_body.reserve(samples.size());
-  std::vector<bool> calibrating;
-  calibrating.reserve(samples.size());
+  std::size_t calibrating_poses = 0;  // the calibration comes first: a prefix of the poses
   for (const ImuSample& sample : samples) {
     const EstimatorOutput out = estimator.update(sample);
     if (is_rejected(out.status)) continue;
     output.trajectory.t_s.push_back(seconds_from_us(out.pose.t_us));
     output.trajectory.p_m.push_back(out.pose.p_nav_m);
     output.trajectory.q_nav_from_body.push_back(out.pose.q_nav_from_body);
-    calibrating.push_back(out.status == SampleStatus::calibrating);
+    calibrating_poses += out.status == SampleStatus::calibrating;
     if (out.step) output.steps.push_back(*out.step);
   }
   // While calibrating the estimator has no attitude yet (the pose holds the identity); the foot
   // is taken to be at rest then, so those samples get the first tracked attitude. Otherwise the
   // marker-offset fit would see a rotation that never happened when tracking starts.
   auto& q = output.trajectory.q_nav_from_body;
-  std::size_t first_tracked = 0;
-  while (first_tracked < q.size() && calibrating[first_tracked]) ++first_tracked;
-  if (first_tracked < q.size())
-    std::fill(q.begin(), q.begin() + static_cast<std::ptrdiff_t>(first_tracked), q[first_tracked]);
+  if (calibrating_poses < q.size())
+    std::fill(q.begin(), q.begin() + static_cast<std::ptrdiff_t>(calibrating_poses),
+              q[calibrating_poses]);
   output.diagnostics = estimator.diagnostics();
   output.calibration = estimator.calibration();
   return output;
