@@ -147,6 +147,20 @@ TEST(StationaryCalibration, AFootRollingBeforeItsFirstStepStartsFromTheAttitudeA
   EXPECT_NEAR(r.gravity_mps2, kGravityMps2, 1e-6);
 }
 
+TEST(StationaryCalibration, WalkingAfterTwoSamplesLeadsInFromTheFirst) {
+  // GIVEN walking on the third sample, long before the 0.2-s lookback has samples to reach back
+  StationaryCalibration cal(CalibrationSettings{});
+  ASSERT_FALSE(cal.update(still_sample(0, {0.01, 0, 0}, 0)));
+  ASSERT_FALSE(cal.update(still_sample(10'000, {0.01, 0, 0}, 1)));
+  ImuSample swing = still_sample(20'000, {0.01, 0, 0}, 2);
+  swing.gyro_radps = {0.0, 3.0, 0.0};
+  ASSERT_TRUE(cal.update(swing));
+  // THEN tracking starts at the first sample, with both samples as the lead-in
+  ASSERT_EQ(cal.lead_in().size(), 2u);
+  EXPECT_EQ(cal.lead_in().front().t_us, 0);
+  EXPECT_EQ(cal.result().status, CalibrationStatus::no_still_window);
+}
+
 TEST(StationaryCalibration, AStillWindowOrNoLookbackHasNoLeadIn) {
   // GIVEN a still second, and separately the rolling foot of the test above with no lookback
   StationaryCalibration still(CalibrationSettings{});
