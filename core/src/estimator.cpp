@@ -102,6 +102,16 @@ EstimatorOutput Estimator::Impl::calibrate(const ImuSample& sample) {
   const auto calibrating = [&] {
     return EstimatorOutput{SampleStatus::calibrating, pose(sample.t_us, true), std::nullopt};
   };
+  // A clock jump inside the still window would make one window of samples an hour apart (a
+  // "sample rate" of 0.0003 Hz for the detector): the window starts again after the jump.
+  const double max_gap_s =
+      settings.placement == Placement::handheld ? settings.handheld.max_gap_s : settings.ekf.max_gap_s;
+  if (have_previous && seconds_from_us(sample.t_us - previous.t_us) > max_gap_s) {
+    calibration = detail::StationaryCalibration(calibration_settings(settings));
+    ++diagnostics.gaps;
+    calibration.update(sample);  // the new window's first sample: it cannot finish on its own
+    return {SampleStatus::gap, pose(sample.t_us, true), std::nullopt};
+  }
   if (!calibration.update(sample)) return calibrating();
   start_tracking();
   const std::vector<ImuSample>& lead_in = calibration.lead_in();

@@ -19,7 +19,11 @@ if(TARGET pdr-server)
     trajectory_compare.cpp
     phone_test.cpp
     rest_test.cpp
-    durability_test.cpp)
+    durability_test.cpp
+    crash_rounds_test.cpp
+    device_clock_test.cpp
+    full_disk_test.cpp
+    sigterm_load_test.cpp)
 endif()
 add_executable(pdr_integration_tests ${integration_sources})
 target_include_directories(pdr_integration_tests PRIVATE ../support)

@@ -2,7 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <limits>
+#include <vector>
 
 #include "pdr/core/estimator.h"
 #include "pdr/sim/foot_walk.h"
@@ -178,6 +180,39 @@ TEST(Estimator, GapIsReportedAndNotIntegrated) {
   }
   EXPECT_TRUE(saw_gap);
   EXPECT_EQ(estimator.diagnostics().gaps, 1u);
+}
+
+// A device clock that jumps an hour ahead while the sensor lies still: the calibration window
+// starts again after the jump (a gap), instead of one window of two samples an hour apart.
+void expect_calibration_restarts_after_a_clock_jump(Placement placement) {
+  sim::FootWalkSettings walk_settings;
+  walk_settings.leg_m = 5.0;
+  std::vector<ImuSample> samples = sim::simulate_foot_walk(walk_settings).samples;
+  constexpr std::int64_t kHourUs = 3'600'000'000;
+  for (std::size_t k = 100; k < samples.size(); ++k) samples[k].t_us += kHourUs;
+  EstimatorSettings settings;
+  settings.placement = placement;
+  Estimator estimator(settings);
+  std::size_t gaps = 0;
+  double farthest_m = 0.0;
+  for (const ImuSample& sample : samples) {
+    const EstimatorOutput out = estimator.update(sample);
+    gaps += out.status == SampleStatus::gap;
+    farthest_m = std::max(farthest_m, std::hypot(out.pose.p_nav_m.x, out.pose.p_nav_m.y, out.pose.p_nav_m.z));
+  }
+  EXPECT_EQ(gaps, 1u);
+  EXPECT_EQ(estimator.calibration().status, CalibrationStatus::calibrated);
+  EXPECT_NEAR(estimator.calibration().sample_rate_hz, 100.0, 1.0);
+  EXPECT_GE(estimator.calibration().window_start_us, samples[100].t_us);
+  EXPECT_LT(farthest_m, 20.0);
+}
+
+TEST(Estimator, AClockJumpDuringCalibrationRestartsTheWindowOnFoot) {
+  expect_calibration_restarts_after_a_clock_jump(Placement::foot);
+}
+
+TEST(Estimator, AClockJumpDuringCalibrationRestartsTheWindowInTheHand) {
+  expect_calibration_restarts_after_a_clock_jump(Placement::handheld);
 }
 
 }  // namespace
