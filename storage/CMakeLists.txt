@@ -14,6 +14,7 @@ add_library(pdr_storage
   src/writer.cpp
   src/writer_sql.cpp
   src/reader.cpp
+  src/process_lock.cpp
   src/sqlite_store.cpp
   src/sqlite_store_sync.cpp
 )

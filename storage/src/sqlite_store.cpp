@@ -106,6 +106,20 @@ constexpr std::size_t kMaxIdBytes = 128;
 
 bool valid_id(const std::string& id) { return !id.empty() && id.size() <= kMaxIdBytes; }
 
+/// Runs `open`; a StorageError that does not name `file` is rethrown naming it (same code), so
+/// that "file is not a database" says which file.
+template <typename F>
+auto naming_file(const std::filesystem::path& file, F&& open) {
+  try {
+    return open();
+  } catch (const StorageError& e) {
+    const std::string what = e.what();
+    if (what.find(file.string()) != std::string::npos) throw;
+    const std::string prefix = std::string(to_string(e.code())) + ": ";
+    throw StorageError(e.code(), file.string() + ": " + (what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what));
+  }
+}
+
 }  // namespace
 
 SqliteStoreImpl::SqliteStoreImpl(const std::filesystem::path& data_dir,
@@ -114,9 +128,14 @@ SqliteStoreImpl::SqliteStoreImpl(const std::filesystem::path& data_dir,
   validate(options_);
   std::error_code ignored;
   std::filesystem::create_directories(data_dir, ignored);  // a read-only dir may exist already
+  if (options_.exclusive_process && !options_.read_only && writable(path_)) {  // read-only: no writer to exclude
+    std::filesystem::path lock_file = path_;
+    lock_file += ".lock";
+    lock_.emplace(lock_file, path_);
+  }
   const ReadLimits limits{options_.max_query_poses};
   if (!options_.read_only && writable(path_)) {
-    auto db = open_writer(path_, options_);
+    auto db = naming_file(path_, [&] { return open_writer(path_, options_); });
     readers_ = std::make_unique<ReaderPool>(uri_of(path_, ""), SQLITE_OPEN_READONLY |
                                                                    SQLITE_OPEN_NOMUTEX,
                                             options_.read_connections,
@@ -126,11 +145,12 @@ SqliteStoreImpl::SqliteStoreImpl(const std::filesystem::path& data_dir,
     return;
   }
   health_.set_permanent(Errc::read_only);
-  const std::string uri = read_only_uri(path_);
-  {
-    Database probe(uri, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX);
+  const std::string uri = naming_file(path_, [&] {
+    std::string ro_uri = read_only_uri(path_);
+    Database probe(ro_uri, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX);
     require_current_schema(probe);
-  }
+    return ro_uri;
+  });
   readers_ = std::make_unique<ReaderPool>(uri,
                                           SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX,
                                           options_.read_connections, options_.busy_timeout_ms,

@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 
+#include "process_lock.h"
 #include "pdr/storage/sqlite_store.h"
 #include "reader.h"
 #include "write_queue.h"
@@ -76,6 +77,7 @@ class SqliteStoreImpl final : public SqliteStore {
     return read(*lease.operator->());
   }
 
+  std::optional<ProcessLock> lock_;  ///< first: taken before the file opens, released after it closes
   const std::filesystem::path path_;
   const SqliteOptions options_;
   WriteQueue queue_;

@@ -54,6 +54,8 @@ std::uint32_t frame_count(std::size_t samples) { return static_cast<std::uint32_
 std::vector<ImuSample> stored_samples(HttpClient& client, const std::string& id) {
   const HttpResponse raw = client.get("/v1/sessions/" + id + "/raw");
   if (raw.status != 200) return {};
+  // A session killed before its first chunk committed has a header and no rows.
+  if (std::count(raw.body.begin(), raw.body.end(), '\n') <= 1) return {};
   std::vector<ImuSample> samples = proto::parse_recording_csv(raw.body).samples;
   const std::int64_t t0_us = std::stoll(raw.header("x-pdr-t0-us"));
   for (ImuSample& sample : samples) sample.t_us += t0_us;

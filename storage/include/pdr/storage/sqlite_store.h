@@ -29,6 +29,9 @@ enum class Durability {
 
 struct SqliteOptions {
   bool read_only = false;          ///< open SQLITE_OPEN_READONLY: reads only, writes refused
+  /// Hold DIR/pdr.sqlite3.lock exclusively (the serving process): a second store with this set
+  /// on the same directory fails to open with busy. Tools that only add a token leave it off.
+  bool exclusive_process = false;
   Durability durability = Durability::process_crash;
   std::int32_t busy_timeout_ms = 5000;   ///< wait this long for another process's lock
   std::int32_t read_connections = 4;     ///< concurrent readers; more callers wait their turn
