@@ -6,6 +6,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libboost1.81-dev nlohmann-json3-dev libeigen3-dev libsqlite3-dev
   libgtest-dev libbenchmark-dev zlib1g-dev
+  curl iproute2  # the README's tour queries REST with curl; its test brings up a private loopback (ip)
   chromium nodejs
 )
 missing=()

@@ -2,7 +2,7 @@
 #   podman-compose -f deploy/docker-compose.yml up -d --build      (or: docker compose -f ...)
 # Add the TLS proxy (https:// and wss://) with a second file:
 #   podman-compose -f deploy/docker-compose.yml -f deploy/docker-compose.tls.yml up -d --build
-# Every pdr-server option is an environment variable (README, "Deployment").
+# Every pdr-server option is an environment variable (docs/deployment.md, "Configuration").
 services:
   pdr:
     build:

@@ -333,14 +333,14 @@ run_container() {
   uid=$(podman exec "$container" id -u)
   [[ $uid != 0 ]] || fail "pdr-server runs as root in the container"
   log "healthy on 127.0.0.1:$port, uid $uid"
-  # The README's "Deployment" section lists every variable the server has.
+  # docs/deployment.md ("Configuration") lists every variable the server has.
   undocumented=()
   for option in $(podman exec "$container" pdr-server --help | grep -oE '^ +--[a-z][a-z0-9-]*' | tr -d ' '); do
     [[ $option == --help ]] && continue
     variable=PDR_$(printf '%s' "${option#--}" | tr 'a-z-' 'A-Z_')
-    grep -q "\`$variable\`" README.md || undocumented+=("$variable")
+    grep -q "\`$variable\`" docs/deployment.md || undocumented+=("$variable")
   done
-  ((${#undocumented[@]} == 0)) || fail "README.md does not document ${undocumented[*]}"
+  ((${#undocumented[@]} == 0)) || fail "docs/deployment.md does not document ${undocumented[*]}"
 }
 
 create_token() {

@@ -43,6 +43,8 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/browser/CMakeLists.txt)
   add_subdirectory(browser)
 endif()
 
+add_subdirectory(docs)
+
 if(PDR_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)

@@ -1,5 +1,5 @@
 // A small blocking HTTP/1.1 client for the REST tests and benchmarks (Beast; the Beast and
-// Asio implementation comes compiled from pdr::wsclient, see docs/notes-for-server.md item 2).
+// Asio implementation comes compiled from pdr::wsclient; see docs/deployment.md, the build note).
 // One keep-alive connection per HttpClient; not thread-safe.
 #pragma once
 
