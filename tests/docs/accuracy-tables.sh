@@ -95,6 +95,13 @@ awk '
       row(walks[i] " (" (slow ? "100 Hz" : "native") ")", "final checkpoint", "<= 1.0 m", f " m", f <= 1.0)
     }
   }' "$work/foot.md" > "$work/summary.md"
+# Hand-held rows of the summary: steps within 3 %, distance within 5 % (from the table above).
+awk -F ' *[|] *' 'NR > 2 {
+    steps = $5; sub(/.*[(]/, "", steps); sub(/ %[)]/, "", steps); dist = $8; sub(/ %/, "", dist)
+    a = steps + 0; b = dist + 0; a = a < 0 ? -a : a; b = b < 0 ? -b : b
+    printf "| %s (phone, %s) | steps / distance error | <= 3 %% / <= 5 %% | %s %% / %s %% | %s |\n",
+           $2, $3, steps, dist, (a <= 3 && b <= 5) ? "yes" : "**no**"
+  }' "$work/handheld.md" >> "$work/summary.md"
 
 # --- the marked blocks -------------------------------------------------------------------------
 # replace FILE NAME CONTENT: the lines between <!-- NAME:begin --> and <!-- NAME:end --> become

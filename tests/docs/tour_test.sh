@@ -22,9 +22,10 @@ bin_path=$(IFS=:; echo "$*")
 readme=$source_dir/README.md
 port_note=""
 
-if [[ ${PDR_TOUR_NETNS:-} != inside ]]; then
+# PDR_TOUR_NETNS: unset (choose), "inside" (re-run inside the namespace), "none" (a free port).
+if [[ -z ${PDR_TOUR_NETNS:-} ]]; then
   if unshare -rn true 2>/dev/null && command -v ip >/dev/null; then
-    PDR_TOUR_NETNS=inside exec unshare -rn "$0" "$source_dir" "$@"
+    PDR_TOUR_NETNS=inside exec unshare -rn bash "$0" "$source_dir" "$@"
   fi
   PDR_TOUR_NETNS=none
 fi
