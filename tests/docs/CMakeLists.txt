@@ -1,5 +1,6 @@
 # The documentation's checks (tests/docs/README.md):
 #   docs_tour            the README's tour, run as written against a real server
+#   docs_links           every relative link of the README and docs/ resolves
 #   docs_accuracy_tables the accuracy tables of README.md and docs/accuracy.md equal what
 #                        pdr-eval and pdr-track print today (skipped without the shared datasets)
 find_program(PDR_BASH bash)
@@ -15,4 +16,7 @@ if(PDR_BASH AND TARGET pdr-eval AND TARGET pdr-track)
     COMMAND ${PDR_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/accuracy-tables.sh check ${PROJECT_BINARY_DIR}
             ${PDR_DATASETS_DIR})
   set_tests_properties(docs_accuracy_tables PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+endif()
+if(PDR_BASH)
+  add_test(NAME docs_links COMMAND ${PDR_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/links_test.sh ${PROJECT_SOURCE_DIR})
 endif()
