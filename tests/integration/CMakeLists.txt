@@ -24,7 +24,8 @@ if(TARGET pdr-server)
     device_clock_test.cpp
     full_disk_test.cpp
     sigterm_load_test.cpp
-    database_file_test.cpp)
+    database_file_test.cpp
+    flood_test.cpp)
 endif()
 add_executable(pdr_integration_tests ${integration_sources})
 target_include_directories(pdr_integration_tests PRIVATE ../support)

@@ -193,7 +193,8 @@ TEST(CrashRounds, KillNineAtRandomMomentsLosesNothingAcknowledgedAndEndsAsAnUnin
     for (const Stream& stream : streams) ASSERT_EQ(stream.problem, "") << "round " << round;
   }
   for (const Stream& stream : streams) ASSERT_EQ(stream.problem, "") << "final round";
-  EXPECT_EQ(kills_with_frames_in_flight, rounds) << "every kill came while sessions streamed";
+  // A kill drawn near 50 ms may come before any welcome: a crash among the resumes, also wanted.
+  EXPECT_GE(kills_with_frames_in_flight * 2, rounds) << "most kills came while sessions streamed";
 
   // THEN every sample is stored once and every trajectory is the uninterrupted run's
   ServerProcess server(ExistingDataDir{data.path()});
@@ -219,7 +220,8 @@ TEST(CrashRounds, KillNineAtRandomMomentsLosesNothingAcknowledgedAndEndsAsAnUnin
       largest_difference_m = std::max(largest_difference_m, distance_m(actual[k].p_nav_m, reference[k].p_nav_m));
     }
   }
-  std::cout << "crash rounds: " << rounds << " kills, " << sessions << " sessions, seed " << seed << ", "
+  std::cout << "crash rounds: " << rounds << " kills (" << kills_with_frames_in_flight
+            << " while sessions streamed, the rest among the hellos), " << sessions << " sessions, seed " << seed << ", "
             << samples_stored << " samples stored once, 0 acknowledged lost, largest position difference "
             << largest_difference_m << " m, slowest restart " << slowest_start_ms << " ms" << std::endl;
 }

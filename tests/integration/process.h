@@ -99,6 +99,7 @@ class ServerProcess {
   ServerProcess& operator=(const ServerProcess&) = delete;
 
   bool started() const { return port_ != 0; }
+  pid_t pid() const { return child_.pid(); }
   unsigned short port() const { return port_; }
   std::string port_text() const { return std::to_string(port_); }
   std::string url() const { return "ws://127.0.0.1:" + port_text(); }
