@@ -10,44 +10,47 @@ add_subdirectory(web)
 set(openapi_file ${PROJECT_SOURCE_DIR}/docs/openapi.json)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${openapi_file})
 file(READ ${openapi_file} PDR_OPENAPI_JSON)
-configure_file(src/openapi_document.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/openapi_document.cpp @ONLY)
+configure_file(src/rest/openapi_document.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/openapi_document.cpp @ONLY)
 
 add_library(pdr_server
   ${CMAKE_CURRENT_BINARY_DIR}/openapi_document.cpp
   src/auth.cpp
-  src/beast_impl.cpp
   src/config.cpp
-  src/device_connection.cpp
-  src/http_session.cpp
-  src/http_target.cpp
-  src/live_connection.cpp
   src/metrics.cpp
-  src/rest_api.cpp
-  src/rest_data.cpp
-  src/rest_sessions.cpp
-  src/rest_tokens.cpp
-  src/rest_trajectory.cpp
-  src/sensor_logger_push.cpp
   src/server.cpp
-  src/session.cpp
-  src/session_registry.cpp
-  src/session_restore.cpp
-  src/session_state.cpp
-  src/session_store.cpp
-  src/storage_session_store.cpp
-  src/stored_settings.cpp
-  src/time_text.cpp
   src/token_command.cpp
-  src/trajectory_formats.cpp
-  src/upload_body.cpp
-  src/ws_connection.cpp
-  src/corked_stream.cpp
+  # net/: accepting, HTTP and WebSocket connections, Beast compiled once
+  src/net/beast_impl.cpp
+  src/net/corked_stream.cpp
+  src/net/http_session.cpp
+  src/net/http_target.cpp
+  src/net/ws_connection.cpp
+  # stream/: device and live connections, sessions and their stores, Sensor Logger push
+  src/stream/device_connection.cpp
+  src/stream/live_connection.cpp
+  src/stream/sensor_logger_push.cpp
+  src/stream/session.cpp
+  src/stream/session_registry.cpp
+  src/stream/session_restore.cpp
+  src/stream/session_state.cpp
+  src/stream/session_store.cpp
+  src/stream/storage_session_store.cpp
+  src/stream/stored_settings.cpp
+  # rest/: the REST API's routes, formats and upload bodies
+  src/rest/rest_api.cpp
+  src/rest/rest_data.cpp
+  src/rest/rest_sessions.cpp
+  src/rest/rest_tokens.cpp
+  src/rest/rest_trajectory.cpp
+  src/rest/time_text.cpp
+  src/rest/trajectory_formats.cpp
+  src/rest/upload_body.cpp
 )
 add_library(pdr::server ALIAS pdr_server)
 target_include_directories(pdr_server PUBLIC include PRIVATE src)
 target_link_libraries(pdr_server PUBLIC pdr::core pdr::proto pdr::storage
                       PRIVATE Boost::headers Threads::Threads nlohmann_json::nlohmann_json pdr::web_assets)
-# Beast and Asio are compiled once, in src/beast_impl.cpp. The definitions are PRIVATE: no
+# Beast and Asio are compiled once, in src/net/beast_impl.cpp. The definitions are PRIVATE: no
 # public header of pdr::server includes Boost, so users need neither.
 target_compile_definitions(pdr_server PRIVATE
   BOOST_BEAST_SEPARATE_COMPILATION
@@ -55,4 +58,5 @@ target_compile_definitions(pdr_server PRIVATE
   BOOST_ASIO_NO_DEPRECATED)
 
 add_executable(pdr-server src/main.cpp)
+target_include_directories(pdr-server PRIVATE src)  # server.h, token_command.h: internal
 target_link_libraries(pdr-server PRIVATE pdr::server)

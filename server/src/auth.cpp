@@ -1,4 +1,4 @@
-#include "pdr/server/auth.h"
+#include "auth.h"
 
 #include "pdr/storage/sha256.h"
 

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "pdr/server/config.h"
-#include "pdr/server/server.h"
-#include "pdr/server/token_command.h"
+#include "server.h"
+#include "token_command.h"
 #include "pdr/storage/sqlite_store.h"
 
 namespace {

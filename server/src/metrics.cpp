@@ -1,4 +1,4 @@
-#include "pdr/server/metrics.h"
+#include "metrics.h"
 
 #include <charconv>
 

@@ -1,4 +1,4 @@
-#include "pdr/server/server.h"
+#include "server.h"
 
 #include <algorithm>
 #include <csignal>
@@ -9,12 +9,12 @@
 #include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/signal_set.hpp>
 
-#include "http_session.h"
-#include "pdr/server/storage_session_store.h"
-#include "net.h"
-#include "session.h"
-#include "sensor_logger_push.h"
-#include "session_registry.h"
+#include "net/http_session.h"
+#include "stream/storage_session_store.h"
+#include "server_context.h"
+#include "stream/session.h"
+#include "stream/sensor_logger_push.h"
+#include "stream/session_registry.h"
 
 namespace pdr::server {
 

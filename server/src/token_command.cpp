@@ -1,4 +1,4 @@
-#include "pdr/server/token_command.h"
+#include "token_command.h"
 
 #include <map>
 #include <ostream>

@@ -1,5 +1,6 @@
 // The storage seam of the server: what a session hands to storage, and when it may acknowledge.
-// Issue 4 puts SQLite (later PostgreSQL) behind this interface; the server never sees more.
+// StorageSessionStore (src/stream/storage_session_store.h) puts a storage::Store behind it; the
+// server never sees more.
 //
 // Contract:
 // - Calls for one session come from that session's strand, one at a time and in order; calls

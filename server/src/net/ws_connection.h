@@ -10,8 +10,8 @@
 #include <string>
 #include <string_view>
 
-#include "corked_stream.h"
-#include "net.h"
+#include "net/corked_stream.h"
+#include "server_context.h"
 #include "pdr/proto/stream_messages.h"
 
 namespace pdr::server {

@@ -1,6 +1,6 @@
 // POST/GET /v1/tokens, DELETE /v1/tokens/{id} (admin).
 #include "pdr/server/time_text.h"
-#include "rest_api.h"
+#include "rest/rest_api.h"
 
 namespace pdr::server {
 

@@ -18,9 +18,9 @@
 #include <string_view>
 #include <unordered_map>
 
-#include "net.h"
+#include "server_context.h"
 #include "pdr/proto/stream_messages.h"
-#include "rest_api.h"
+#include "rest/rest_api.h"
 
 namespace pdr::server {
 

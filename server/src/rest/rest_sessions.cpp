@@ -6,10 +6,10 @@
 
 #include "pdr/proto/json_codec.h"
 #include "pdr/server/time_text.h"
-#include "pdr/server/trajectory_formats.h"
-#include "rest_api.h"
-#include "session.h"
-#include "session_registry.h"
+#include "rest/trajectory_formats.h"
+#include "rest/rest_api.h"
+#include "stream/session.h"
+#include "stream/session_registry.h"
 
 namespace pdr::server {
 

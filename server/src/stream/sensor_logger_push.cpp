@@ -1,10 +1,10 @@
-#include "sensor_logger_push.h"
+#include "stream/sensor_logger_push.h"
 
 #include <algorithm>
 
 #include "pdr/proto/sensor_logger.h"
-#include "session.h"
-#include "session_registry.h"
+#include "stream/session.h"
+#include "stream/session_registry.h"
 
 namespace pdr::server {
 

@@ -1,8 +1,8 @@
-#include "pdr/server/storage_session_store.h"
+#include "stream/storage_session_store.h"
 
 #include <chrono>
 
-#include "pdr/server/stored_settings.h"
+#include "stream/stored_settings.h"
 
 namespace pdr::server {
 

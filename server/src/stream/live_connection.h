@@ -8,8 +8,8 @@
 #include <memory>
 #include <string_view>
 
-#include "session.h"
-#include "ws_connection.h"
+#include "stream/session.h"
+#include "net/ws_connection.h"
 
 namespace pdr::server {
 

@@ -1,47 +1,25 @@
-// Internal to pdr::server: Boost.Asio/Beast declarations and the shared server context.
-// Beast and Asio are compiled once (beast_impl.cpp, BOOST_*_SEPARATE_COMPILATION), and no
-// public header includes this file.
+// Internal to pdr::server: the context every connection and session shares (ServerContext), and
+// the set of open WebSocket connections that shutdown closes.
 #pragma once
 
 #include <atomic>
-#include <chrono>
+#include <cstdint>
 #include <memory>
 #include <mutex>
-#include <string>
 #include <unordered_map>
 #include <vector>
 
-#include <boost/asio/ip/tcp.hpp>
-#include <boost/asio/post.hpp>
-#include <boost/asio/steady_timer.hpp>
-#include <boost/asio/strand.hpp>
-#include <boost/asio/thread_pool.hpp>
-#include <boost/beast/core.hpp>
-#include <boost/beast/http.hpp>
-#include <boost/beast/websocket.hpp>
-
-#include "pdr/server/auth.h"
+#include "auth.h"
+#include "metrics.h"
+#include "net/asio.h"
 #include "pdr/server/config.h"
-#include "pdr/server/metrics.h"
 #include "pdr/server/session_store.h"
 #include "pdr/storage/store.h"
 
 namespace pdr::server {
 
-namespace asio = boost::asio;
-namespace beast = boost::beast;
-namespace http = beast::http;
-namespace websocket = beast::websocket;
-using tcp = asio::ip::tcp;
-using error_code = boost::system::error_code;
-using Strand = asio::strand<asio::io_context::executor_type>;
-
 class SessionRegistry;
 class PushRegistry;
-
-inline std::chrono::milliseconds to_duration(double seconds) {
-  return std::chrono::milliseconds(static_cast<std::int64_t>(seconds * 1000.0));
-}
 
 /// Something that can be told to shut down (open WebSocket connections).
 class Closable {
@@ -82,21 +60,6 @@ class ConnectionSet {
   mutable std::mutex mutex_;
   std::unordered_map<Closable*, std::weak_ptr<Closable>> connections_;
 };
-
-/// An io_context of the server's pool (one per thread, told it has one thread, so Asio skips
-/// waking others). shut_down() runs before any of the pool is destroyed: a handler that one
-/// context destroys may hold a strand of another (a connection holding its session), whose
-/// service must still exist then.
-class PoolContext : public asio::io_context {
- public:
-  PoolContext() : asio::io_context(1) {}
-  void shut_down() { shutdown(); }
-};
-
-/// The io_context an executor of ours belongs to (a connection's strand, a socket's executor).
-inline asio::io_context& io_context_of(const asio::any_io_executor& executor) {
-  return static_cast<asio::io_context&>(asio::query(executor, asio::execution::context));
-}
 
 /// Everything a connection or session needs from the server. Lives as long as the io_contexts.
 /// One io_context per network thread: a connection and the session it opens share one, so a

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "pdr/server/config.h"
-#include "pdr/server/metrics.h"
+#include "metrics.h"
 #include "pdr/server/session_store.h"
 #include "pdr/storage/store.h"
 

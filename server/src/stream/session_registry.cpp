@@ -1,9 +1,9 @@
-#include "session_registry.h"
+#include "stream/session_registry.h"
 
 #include <chrono>
 #include <random>
 
-#include "session.h"
+#include "stream/session.h"
 
 namespace pdr::server {
 

@@ -1,10 +1,10 @@
-#include "session.h"
+#include "stream/session.h"
 
 #include <algorithm>
 
 #include "pdr/proto/json_codec.h"
-#include "pdr/server/storage_session_store.h"
-#include "session_registry.h"
+#include "stream/storage_session_store.h"
+#include "stream/session_registry.h"
 
 namespace pdr::server {
 

@@ -1,4 +1,4 @@
-#include "ws_connection.h"
+#include "net/ws_connection.h"
 
 #include "pdr/proto/json_codec.h"
 

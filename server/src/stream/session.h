@@ -18,7 +18,7 @@
 #include <utility>
 #include <vector>
 
-#include "net.h"
+#include "server_context.h"
 #include "pdr/proto/stream_messages.h"
 #include "pdr/server/session_state.h"
 

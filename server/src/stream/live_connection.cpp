@@ -1,4 +1,4 @@
-#include "live_connection.h"
+#include "stream/live_connection.h"
 
 #include <atomic>
 

@@ -1,4 +1,4 @@
-#include "pdr/server/stored_settings.h"
+#include "stream/stored_settings.h"
 
 #include <nlohmann/json.hpp>
 

@@ -1,10 +1,10 @@
-#include "device_connection.h"
+#include "stream/device_connection.h"
 
 #include <atomic>
 
 #include "pdr/proto/binary_frame.h"
 #include "pdr/proto/json_codec.h"
-#include "session_registry.h"
+#include "stream/session_registry.h"
 
 namespace pdr::server {
 

@@ -1,4 +1,4 @@
-#include "corked_stream.h"
+#include "net/corked_stream.h"
 
 #include <boost/asio/write.hpp>
 

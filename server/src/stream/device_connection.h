@@ -9,8 +9,8 @@
 #include <string_view>
 
 #include "pdr/proto/stream_messages.h"
-#include "session.h"
-#include "ws_connection.h"
+#include "stream/session.h"
+#include "net/ws_connection.h"
 
 namespace pdr::server {
 

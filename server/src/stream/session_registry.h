@@ -10,7 +10,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "net.h"
+#include "server_context.h"
 #include "pdr/proto/stream_messages.h"
 
 namespace pdr::server {

@@ -1,4 +1,4 @@
-#include "pdr/server/trajectory_formats.h"
+#include "rest/trajectory_formats.h"
 
 #include <array>
 #include <charconv>

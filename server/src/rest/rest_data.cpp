@@ -7,12 +7,12 @@
 #include <thread>
 
 #include "pdr/proto/recording_csv.h"
-#include "pdr/server/storage_session_store.h"
-#include "pdr/server/stored_settings.h"
+#include "stream/storage_session_store.h"
+#include "stream/stored_settings.h"
 #include "pdr/server/time_text.h"
-#include "rest_api.h"
-#include "session_registry.h"
-#include "upload_body.h"
+#include "rest/rest_api.h"
+#include "stream/session_registry.h"
+#include "rest/upload_body.h"
 
 namespace pdr::server {
 

@@ -1,7 +1,7 @@
 // GET /v1/sessions/{id}/trajectory?from=&to=&max_points=&format=json|geojson|csv|gpx&revision=
 #include "pdr/server/time_text.h"
-#include "pdr/server/trajectory_formats.h"
-#include "rest_api.h"
+#include "rest/trajectory_formats.h"
+#include "rest/rest_api.h"
 
 namespace pdr::server {
 

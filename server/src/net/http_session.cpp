@@ -1,14 +1,14 @@
-#include "http_session.h"
+#include "net/http_session.h"
 
 #include <algorithm>
 #include <charconv>
 
-#include "device_connection.h"
-#include "live_connection.h"
-#include "rest_api.h"
+#include "stream/device_connection.h"
+#include "stream/live_connection.h"
+#include "rest/rest_api.h"
 #include "pdr/proto/json_codec.h"
 #include "pdr/server/http_target.h"
-#include "session_registry.h"
+#include "stream/session_registry.h"
 #include "web_assets.h"
 
 namespace pdr::server {

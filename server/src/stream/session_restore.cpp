@@ -1,10 +1,10 @@
 // Rebuilding a session from storage after a restart (see restore_session()).
 #include <thread>
 
-#include "pdr/server/stored_settings.h"
-#include "pdr/server/storage_session_store.h"
-#include "session.h"
-#include "session_registry.h"
+#include "stream/stored_settings.h"
+#include "stream/storage_session_store.h"
+#include "stream/session.h"
+#include "stream/session_registry.h"
 
 namespace pdr::server {
 

@@ -13,7 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "net.h"
+#include "server_context.h"
 #include "pdr/proto/stream_messages.h"
 
 namespace pdr::server {

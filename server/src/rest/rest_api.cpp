@@ -1,17 +1,17 @@
-#include "rest_api.h"
+#include "rest/rest_api.h"
 
 #include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
 
-#include "openapi_document.h"
+#include "rest/openapi_document.h"
 #include "pdr/proto/json_codec.h"
 #include "pdr/server/http_target.h"
 #include "pdr/server/time_text.h"
-#include "session.h"
-#include "sensor_logger_push.h"
-#include "session_registry.h"
+#include "stream/session.h"
+#include "stream/sensor_logger_push.h"
+#include "stream/session_registry.h"
 
 namespace pdr::server {
 

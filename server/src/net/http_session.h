@@ -1,13 +1,13 @@
 // Internal to pdr::server: a plain HTTP/1.1 connection. Serves /healthz and /metrics (with
 // keep-alive) and hands WebSocket upgrades to DeviceConnection or LiveConnection.
 // Limits at the read site: header 8 KiB, body 1 MiB (max_upload_bytes for POST /v1/recordings),
-// the handshake timeout per request. REST requests run on the blocking pool (rest_api.h).
+// the handshake timeout per request. REST requests run on the blocking pool (rest/rest_api.h).
 #pragma once
 
 #include <memory>
 #include <optional>
 
-#include "net.h"
+#include "server_context.h"
 
 namespace pdr::server {
 

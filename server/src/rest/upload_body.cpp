@@ -1,9 +1,9 @@
-#include "upload_body.h"
+#include "rest/upload_body.h"
 
 #include "pdr/proto/pedometer_log.h"
 #include "pdr/proto/sensor_logger.h"
 #include "pdr/proto/zip_archive.h"
-#include "rest_api.h"
+#include "rest/rest_api.h"
 
 namespace pdr::server {
 
