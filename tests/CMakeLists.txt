@@ -1,7 +1,8 @@
 add_subdirectory(support)
 
-# Unit tests: every tests/unit/*.cpp joins one GoogleTest binary, discovered by ctest.
-file(GLOB unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
+# Unit tests: every tests/unit/**/*.cpp joins one GoogleTest binary, discovered by ctest. The
+# folders mirror the libraries (unit/core/, proto/, storage/, server/, clients/).
+file(GLOB_RECURSE unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(pdr_unit_tests ${unit_sources})
 # core/src, proto/src: unit tests also check internal modules (Jacobians, detector, calibration;
 # the fast JSON samples decoder against the DOM one).

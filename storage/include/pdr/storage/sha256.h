@@ -1,5 +1,5 @@
 // SHA-256 (FIPS 180-4), for storing tokens as hashes. Small and dependency-free; checked
-// against the NIST test vectors in tests/unit/storage_sha256_test.cpp.
+// against the NIST test vectors in tests/unit/storage/storage_sha256_test.cpp.
 #pragma once
 
 #include <array>

@@ -10,12 +10,15 @@
 #include <string>
 #include <vector>
 
+#include "expect_same.h"
 #include "pdr/proto/binary_frame.h"
 #include "pdr/proto/json_codec.h"
 #include "pdr/proto/stream_messages.h"
 
 namespace pdr::proto {
 namespace {
+
+using pdr::test::expect_same;
 
 std::vector<ImuSample> some_samples(std::size_t count) {
   std::vector<ImuSample> samples;
@@ -26,16 +29,6 @@ std::vector<ImuSample> some_samples(std::size_t count) {
                        {1e-3 / 7.0, -2.5e-17, 3.0 + k}});
   }
   return samples;
-}
-
-void expect_same(const ImuSample& a, const ImuSample& b) {
-  EXPECT_EQ(a.t_us, b.t_us);
-  EXPECT_EQ(a.accel_mps2.x, b.accel_mps2.x);
-  EXPECT_EQ(a.accel_mps2.y, b.accel_mps2.y);
-  EXPECT_EQ(a.accel_mps2.z, b.accel_mps2.z);
-  EXPECT_EQ(a.gyro_radps.x, b.gyro_radps.x);
-  EXPECT_EQ(a.gyro_radps.y, b.gyro_radps.y);
-  EXPECT_EQ(a.gyro_radps.z, b.gyro_radps.z);
 }
 
 ErrorCode binary_error(std::string_view frame, std::size_t max_samples = 1000) {

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "expect_same.h"
 #include "pdr/storage/sqlite_store.h"
 #include "store_fixtures.h"
 #include "temp_dir.h"
@@ -23,6 +24,7 @@ namespace {
 namespace fs = std::filesystem;
 
 using pdr::test::committed;
+using pdr::test::expect_same;
 using pdr::test::TempDir;
 
 SqliteOptions fast_options() {
@@ -83,31 +85,6 @@ std::vector<ImuSample> all_samples(const Store& store, const std::string& id) {
   for (const SampleChunk& chunk : store.read_samples(id, 0, 1'000'000'000))
     out.insert(out.end(), chunk.samples.begin(), chunk.samples.end());
   return out;
-}
-
-void expect_same(const ImuSample& a, const ImuSample& b) {
-  EXPECT_EQ(a.t_us, b.t_us);
-  EXPECT_EQ(a.accel_mps2.x, b.accel_mps2.x);
-  EXPECT_EQ(a.accel_mps2.y, b.accel_mps2.y);
-  EXPECT_EQ(a.accel_mps2.z, b.accel_mps2.z);
-  EXPECT_EQ(a.gyro_radps.x, b.gyro_radps.x);
-  EXPECT_EQ(a.gyro_radps.y, b.gyro_radps.y);
-  EXPECT_EQ(a.gyro_radps.z, b.gyro_radps.z);
-}
-
-void expect_same(const Pose& a, const Pose& b) {
-  EXPECT_EQ(a.t_us, b.t_us);
-  EXPECT_EQ(a.p_nav_m.x, b.p_nav_m.x);
-  EXPECT_EQ(a.p_nav_m.y, b.p_nav_m.y);
-  EXPECT_EQ(a.p_nav_m.z, b.p_nav_m.z);
-  EXPECT_EQ(a.v_nav_mps.x, b.v_nav_mps.x);
-  EXPECT_EQ(a.v_nav_mps.y, b.v_nav_mps.y);
-  EXPECT_EQ(a.v_nav_mps.z, b.v_nav_mps.z);
-  EXPECT_EQ(a.q_nav_from_body.w, b.q_nav_from_body.w);
-  EXPECT_EQ(a.q_nav_from_body.x, b.q_nav_from_body.x);
-  EXPECT_EQ(a.q_nav_from_body.y, b.q_nav_from_body.y);
-  EXPECT_EQ(a.q_nav_from_body.z, b.q_nav_from_body.z);
-  EXPECT_EQ(a.stance, b.stance);
 }
 
 TEST(StorageStore, SessionRoundTrip) {
