@@ -1,6 +1,7 @@
 // pdr-server: thin entry point; everything else is in pdr::server and pdr::storage.
 //   pdr-server [OPTIONS]                       serve
 //   pdr-server token create|list|revoke ...    manage tokens in DIR/pdr.sqlite3
+//   pdr-server check --data-dir DIR            SQLite's integrity check of DIR/pdr.sqlite3
 #include <sys/resource.h>
 
 #include <exception>
@@ -37,6 +38,7 @@ std::shared_ptr<pdr::storage::Store> open_database(const pdr::server::ServerConf
   options.max_queued_records = static_cast<std::int64_t>(config.storage_queue_records);
   options.sample_linger_ms = config.chunk_linger_ms;
   options.read_only = config.read_only;
+  options.exclusive_process = true;  // one server per data directory (token commands may join)
   options.max_page_count = config.max_db_mib * 256;  // 4 KiB pages
   auto store = pdr::storage::open_sqlite_store(config.data_dir, options);
   const pdr::storage::StoreStats stats = store->stats();
@@ -45,6 +47,34 @@ std::shared_ptr<pdr::storage::Store> open_database(const pdr::server::ServerConf
               << " is not writable: serving reads only, ingest refused (" << stats.write_error << ")\n";
   }
   return store;
+}
+
+// `pdr-server check --data-dir DIR`: opens the file read-only (nothing is migrated or
+// written) and prints what PRAGMA integrity_check found; exit 0 only for "ok".
+int run_check(const std::vector<std::string>& args) {
+  std::filesystem::path data_dir;
+  bool usage_ok = true;
+  for (std::size_t i = 0; i < args.size() && usage_ok; ++i) {
+    if (args[i] == "--data-dir" && i + 1 < args.size()) data_dir = args[++i];
+    else if (args[i].rfind("--data-dir=", 0) == 0) data_dir = args[i].substr(11);
+    else usage_ok = false;
+  }
+  if (!usage_ok || data_dir.empty()) {
+    std::cerr << "usage: pdr-server check --data-dir DIR\n";
+    return kExitUsage;
+  }
+  try {
+    pdr::storage::SqliteOptions options;
+    options.read_only = true;
+    options.read_connections = 1;
+    const auto store = pdr::storage::open_sqlite_store(data_dir, options);
+    const std::string found = store->integrity_check();
+    std::cout << store->path().string() << ": integrity check: " << found << '\n';
+    return found == "ok" ? kExitOk : kExitFailure;
+  } catch (const std::exception& e) {
+    std::cout << "pdr-server check: " << e.what() << '\n';
+    return kExitFailure;
+  }
 }
 
 }  // namespace
@@ -56,6 +86,7 @@ int main(int argc, char** argv) {
     return run_token_command(std::vector<std::string>(args.begin() + 1, args.end()), process_environment(),
                              std::cout, std::cerr);
   }
+  if (!args.empty() && args.front() == "check") return run_check(std::vector<std::string>(args.begin() + 1, args.end()));
   ServerConfig config;
   try {
     config = load_config(args, process_environment(), filesystem_reader());

@@ -58,8 +58,7 @@ void expect_refused_start(const std::filesystem::path& dir, const std::string& w
   EXPECT_EQ(file_bytes(file), before) << "the file was changed";
 }
 
-// DISABLED_ until pdr-server opens its store with SqliteOptions::exclusive_process.
-TEST(DatabaseFile, DISABLED_HeldByAnotherServerRefusesToStartAndTheFirstKeepsServing) {
+TEST(DatabaseFile, HeldByAnotherServerRefusesToStartAndTheFirstKeepsServing) {
   TempDir data;
   make_database(data.path());
   ServerProcess first(ExistingDataDir{data.path()});
@@ -94,8 +93,7 @@ TEST(DatabaseFile, CorruptHeaderRefusesToStartAndIsLeftAsItWas) {
   expect_refused_start(data.path(), "not a database");
 }
 
-// DISABLED_ until pdr-server has the `check` command.
-TEST(DatabaseFile, DISABLED_CheckRunsTheIntegrityCheckAndSaysWhatItFound) {
+TEST(DatabaseFile, CheckRunsTheIntegrityCheckAndSaysWhatItFound) {
   TempDir data;
   make_database(data.path());
   const RunResult good = run_process(PDR_SERVER_EXE, {"check", "--data-dir", data.path().string()}, 60s);
