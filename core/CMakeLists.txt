@@ -10,6 +10,7 @@ add_library(pdr_core
   src/handheld_tracker.cpp
   src/step_detector.cpp
   src/attitude_filter.cpp
+  src/carry_mode.cpp
 )
 add_library(pdr::core ALIAS pdr_core)
 target_include_directories(pdr_core PUBLIC include PRIVATE src)

@@ -15,6 +15,8 @@ add_library(pdr_proto
   src/sensor_logger_assembler.cpp
   src/sensor_logger_export.cpp
   src/zip_archive.cpp
+  src/phyphox_table.cpp
+  src/phyphox_export.cpp
 )
 add_library(pdr::proto ALIAS pdr_proto)
 target_include_directories(pdr_proto PUBLIC include)

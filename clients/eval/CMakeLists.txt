@@ -9,6 +9,8 @@ add_library(pdr_eval
   src/report_json.cpp
   src/cli.cpp
   src/plots.cpp
+  src/steps_eval.cpp
+  src/steps_report.cpp
 )
 add_library(pdr::eval ALIAS pdr_eval)
 target_include_directories(pdr_eval PUBLIC include)

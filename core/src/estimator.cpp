@@ -35,6 +35,17 @@ const char* to_string(SampleStatus status) {
   return "unknown";
 }
 
+const char* to_string(CarryMode mode) {
+  switch (mode) {
+    case CarryMode::unknown: return "unknown";
+    case CarryMode::hand: return "hand";
+    case CarryMode::pocket: return "pocket";
+    case CarryMode::bag: return "bag";
+    case CarryMode::swinging: return "swinging";
+  }
+  return "unknown";
+}
+
 namespace {
 // Branch-free (& on bools): every sample takes this test.
 bool within(const Vec3& v, double limit) {
@@ -228,6 +239,8 @@ EstimatorDiagnostics Estimator::diagnostics() const {
     d.distance_m = impl_->handheld->distance_m();
     d.gyro_bias_radps = detail::to_vec3(impl_->handheld->gyro_bias_radps());
     d.detector_statistic = impl_->handheld->step_signal_mps2();
+    d.carry_mode = impl_->handheld->carry_mode();
+    d.heading_degraded = impl_->handheld->heading_degraded();
   }
   return d;
 }

@@ -2,9 +2,12 @@
 // counterpart of the foot-mounted EKF. Zero-velocity updates do not apply to a hand, so the
 // position advances by one step length along the walking direction at each detected step:
 //   attitude   AttitudeFilter (gyro + gravity, magnetometer gated), bias from the calibration
-//   steps      StepDetector on |f|, length from Weinberg's model
+//   steps      StepDetector on |f|, confirmed by the WalkGate (a run of steps is a walk),
+//              length from Weinberg's model
 //   heading    mean walking direction over the step (the phone's sway cancels; see
 //              pdr/core/handheld_settings.h for the posture assumption)
+//   carry      CarryModeClassifier: where the heading's posture assumption does not hold
+//              (pocket, bag, swinging hand) or there is no gyroscope, heading_degraded()
 // Output in the foot estimator's form: a pose per sample (velocity = step length / step period
 // along the heading, stance = standing still) and a Step per detected step.
 #pragma once
@@ -14,10 +17,12 @@
 #include <optional>
 
 #include "attitude_filter.h"
+#include "carry_mode.h"
 #include "pdr/core/estimator.h"
 #include "pdr/core/handheld_settings.h"
 #include "sample_clock.h"
 #include "step_detector.h"
+#include "walk_gate.h"
 
 namespace pdr::detail {
 
@@ -37,19 +42,32 @@ class HandheldTracker {
   const Eigen::Vector3d& gyro_bias_radps() const { return gyro_bias_radps_; }
   double step_signal_mps2() const { return detector_.signal_mps2(); }
   const AttitudeDiagnostics& attitude_diagnostics() const { return attitude_.diagnostics(); }
+  CarryMode carry_mode() const { return carry_.mode(); }
+  CarryFeatures carry_features() const { return carry_.features(); }
+  /// The heading is not the walking direction: no gyroscope, or a carry mode other than hand.
+  bool heading_degraded() const;
 
  private:
+  // A detected step waiting for its walk to be confirmed, with what it needs to be taken later.
+  struct PendingStep {
+    std::int64_t t_us = 0;  // peak time
+    double range_mps2 = 0.0;
+    Eigen::Vector2d direction_nav = Eigen::Vector2d::Zero();  // mean over the step (unit or 0)
+  };
+
   Eigen::Vector2d walking_direction_nav() const;
-  Step take_step(const StepDetector::Detection& detection);
+  PendingStep pending_from(const StepDetector::Detection& detection);
+  Step take_step(const PendingStep& pending);
   bool standing(std::int64_t t_us) const;
 
   HandheldSettings settings_;
   Eigen::Vector3d gyro_bias_radps_;
-  Eigen::Vector3d top_axis_body_;
-  Eigen::Vector3d camera_axis_body_;
+  Eigen::Vector3d heading_axes_body_;  // top edge + camera axis (see walking_direction_nav)
   SampleClock clock_;
   AttitudeFilter attitude_;
   StepDetector detector_;
+  WalkGate<PendingStep> gate_;
+  CarryModeClassifier carry_;
   Eigen::Vector3d previous_gyro_radps_ = Eigen::Vector3d::Zero();
   bool have_previous_ = false;
   Eigen::Vector2d direction_sum_ = Eigen::Vector2d::Zero();  // since the last step

@@ -54,7 +54,14 @@ void StepDetector::follow_period(double period_s) {
   const double designed = low_pass_.designed_period_s();
   if (designed == 0.0 || std::abs(period_s - designed) > kRedesignFraction * designed) {
     low_pass_.design(settings_.low_pass_hz, period_s);
+    envelope_decay_ = std::exp(-period_s / settings_.envelope_time_constant_s);
   }
+}
+
+void StepDetector::follow_envelope() {
+  // Rises with the signal at once, decays between steps: the recent gait's strength.
+  peak_envelope_mps2_ = std::max(signal_mps2_, envelope_decay_ * peak_envelope_mps2_);
+  valley_envelope_mps2_ = std::max(-signal_mps2_, envelope_decay_ * valley_envelope_mps2_);
 }
 
 std::optional<StepDetector::Detection> StepDetector::update(std::int64_t t_us,
@@ -70,14 +77,17 @@ std::optional<StepDetector::Detection> StepDetector::update(std::int64_t t_us,
   const double filtered = low_pass_.update(accel_norm_mps2);
   level_mps2_ += std::min(1.0, period_s / settings_.level_time_constant_s) * (filtered - level_mps2_);
   signal_mps2_ = filtered - level_mps2_;
+  follow_envelope();
   return on_signal(t_us);
 }
 
 std::optional<StepDetector::Detection> StepDetector::on_signal(std::int64_t t_us) {
   const double s = signal_mps2_;
+  const double floor_mps2 = settings_.min_threshold_mps2;
+  const double fraction = settings_.envelope_fraction;
   if (!in_peak_) {
     valley_mps2_ = std::min(valley_mps2_, s);
-    if (s > settings_.peak_threshold_mps2) {
+    if (s > std::max(floor_mps2, fraction * peak_envelope_mps2_)) {
       in_peak_ = true;
       peak_mps2_ = s;
       peak_t_us_ = t_us;
@@ -88,7 +98,7 @@ std::optional<StepDetector::Detection> StepDetector::on_signal(std::int64_t t_us
     peak_mps2_ = s;
     peak_t_us_ = t_us;
   }
-  if (s > -settings_.valley_threshold_mps2) return std::nullopt;
+  if (s > -std::max(floor_mps2, fraction * valley_envelope_mps2_)) return std::nullopt;
   in_peak_ = false;
   // A second peak inside the minimum interval is the same step (a double-humped heel strike).
   const bool too_soon = last_step_t_us_ && peak_t_us_ - *last_step_t_us_ < min_interval_us_;

@@ -1,9 +1,11 @@
 // Steps of a hand-held phone from the magnitude of its specific force (internal to pdr::core).
 // |f| is low-passed (2nd-order Butterworth), measured from its own slow mean (so a scale error
 // of the accelerometer does not matter), and every walking step shows as one peak then one
-// valley. A step is a peak above +peak_threshold followed by a fall below -valley_threshold
-// (hysteresis: noise around the mean never counts), at least min_step_interval_s after the
-// previous step. Its range a_max - a_min (this peak minus the valley before it) feeds
+// valley. A step is a peak above the peak threshold followed by a fall below minus the valley
+// threshold (hysteresis: noise around the mean never counts), at least min_step_interval_s after
+// the previous step. Each threshold is a fraction of a decaying envelope of the recent peaks (or
+// valleys), never below min_threshold_mps2: it follows a weak hand-held gait and a strong pocket
+// one alike, and a vigorous step's ringing stays under it. Its range a_max - a_min (this peak minus the valley before it) feeds
 // Weinberg's step length model. Works at any rate: the filter follows the measured period.
 #pragma once
 
@@ -51,11 +53,15 @@ class StepDetector {
  private:
   void follow_period(double period_s);
   std::optional<Detection> on_signal(std::int64_t t_us);
+  void follow_envelope();
 
   StepDetectorSettings settings_;
   LowPassBiquad low_pass_;
   double level_mps2_;     // slow mean of the low-passed |f|
   double signal_mps2_ = 0.0;
+  double envelope_decay_ = 1.0;   // per-sample factor of the envelope, for the designed period
+  double peak_envelope_mps2_ = 0.0;
+  double valley_envelope_mps2_ = 0.0;
   bool filter_started_ = false;
   bool in_peak_ = false;
   double peak_mps2_ = 0.0;

@@ -147,6 +147,7 @@ PedometerLog parse_pedometer_log(std::string_view text) {
     fail(1, "empty file: expected the truth `STEPS STEP_LENGTH_M`");
   }
   PedometerLog log;
+  log.recording.has_gyro = false;  // accelerometer only
   parse_truth(truth, log);
   parse_samples(rest, 1, log);
   log.repaired_samples = spread_repeated_times(log.recording.samples);

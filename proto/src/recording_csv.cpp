@@ -30,6 +30,7 @@ constexpr double kMaxAbsTimeS = 9.0e12;
 
 struct Layout {
   std::vector<int> slot_of_column;  // one entry per header field
+  bool has_gyro = false;
   bool has_mag = false;
   bool has_truth = false;
 };
@@ -95,9 +96,11 @@ Layout parse_header(std::string_view header) {
     if (slot != kIgnored) seen[slot] = true;
     layout.slot_of_column.push_back(slot);
   }
-  for (int slot = kAx; slot <= kGz; ++slot) {
+  for (int slot = kAx; slot <= kAz; ++slot) {
     if (!seen[slot]) fail(1, "missing column " + std::string(kSlotNames[slot]));
   }
+  // A phone may have no gyroscope: t,ax,ay,az alone is a recording (for step counting).
+  layout.has_gyro = check_group(seen, kGx, 1);
   layout.has_mag = check_group(seen, kMx, 1);
   layout.has_truth = check_group(seen, kPx, 1);
   return layout;
@@ -154,7 +157,7 @@ void append_row(Recording& recording, const Layout& layout, const Values& v, std
   ImuSample& sample = recording.samples.emplace_back();
   sample.t_us = t_us;
   sample.accel_mps2 = {v[kAx], v[kAy], v[kAz]};
-  sample.gyro_radps = {v[kGx], v[kGy], v[kGz]};
+  if (layout.has_gyro) sample.gyro_radps = {v[kGx], v[kGy], v[kGz]};
   if (layout.has_mag) {
     sample.mag_uT = {v[kMx], v[kMy], v[kMz]};
     sample.has_mag = true;
@@ -195,10 +198,11 @@ std::string slurp(std::istream& in) {
 
 Recording parse_recording_csv(std::string_view text) {
   if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);  // UTF-8 byte-order mark
-  if (is_blank(text)) fail(1, "empty file: expected a header starting with t,ax,ay,az,gx,gy,gz");
+  if (is_blank(text)) fail(1, "empty file: expected a header starting with t,ax,ay,az");
   std::string_view rest = text;
   const Layout layout = parse_header(next_line(rest));
   Recording recording;
+  recording.has_gyro = layout.has_gyro;
   reserve_rows(recording, layout, rest);
   Values values{};
   std::size_t line_number = 1;
@@ -240,7 +244,7 @@ void write_recording_csv(std::ostream& out, const Recording& recording) {
   if ((has_mag && recording.mag_uT.size() != n) || (has_truth && recording.truth_p_m.size() != n)) {
     throw std::invalid_argument("write_recording_csv: mag_uT/truth_p_m must be empty or one per sample");
   }
-  out << "t,ax,ay,az,gx,gy,gz" << (has_mag ? ",mx,my,mz" : "") << (has_truth ? ",px,py,pz" : "")
+  out << "t,ax,ay,az" << (recording.has_gyro ? ",gx,gy,gz" : "") << (has_mag ? ",mx,my,mz" : "") << (has_truth ? ",px,py,pz" : "")
       << '\n';
   std::array<char, 14 * detail::kMaxNumberChars> row{};
   for (std::size_t i = 0; i < n; ++i) {
@@ -253,7 +257,7 @@ void write_recording_csv(std::ostream& out, const Recording& recording) {
       }
     };
     put3(s.accel_mps2);
-    put3(s.gyro_radps);
+    if (recording.has_gyro) put3(s.gyro_radps);
     if (has_mag) put3(recording.mag_uT[i]);
     if (has_truth) put3(recording.truth_p_m[i]);
     *p++ = '\n';

@@ -62,6 +62,7 @@ Recording resample_block_average(const Recording& recording, double rate_hz) {
     throw std::invalid_argument("resample_block_average: rate_hz must be positive and finite");
   }
   Recording out;
+  out.has_gyro = recording.has_gyro;
   const auto& samples = recording.samples;
   if (samples.empty()) return out;
   const bool has_mag = recording.mag_uT.size() == samples.size();

@@ -87,9 +87,9 @@ TEST(StepDetector, CountsEveryStepAtPhoneRatesWithBatchedTimes) {
   }
 }
 
-TEST(StepDetector, SwayBelowTheThresholdsIsNoStep) {
-  // GIVEN a hand moving |f| by +-0.8 m/s^2 (under the 1 m/s^2 peak and valley thresholds)
-  EXPECT_EQ(run_detector(100.0, 1, 0.8, 1.8, 20.0).steps, 0);
+TEST(StepDetector, SwayBelowTheThresholdFloorIsNoStep) {
+  // GIVEN a hand moving |f| by +-0.3 m/s^2 (0.28 after the filter: under the 0.4 m/s^2 floor)
+  EXPECT_EQ(run_detector(100.0, 1, 0.3, 1.8, 20.0).steps, 0);
 }
 
 TEST(StepDetector, StandingStillIsNoStep) {

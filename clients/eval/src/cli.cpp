@@ -11,6 +11,7 @@
 #include "pdr/eval/evaluation.h"
 #include "pdr/eval/plots.h"
 #include "pdr/eval/report.h"
+#include "pdr/eval/steps.h"
 
 #ifndef PDR_DATASETS_DIR
 #define PDR_DATASETS_DIR ""
@@ -29,7 +30,9 @@ constexpr const char* kUsage =
     "Default manifest: $PDR_DATASETS/manifest.json, ../shared/datasets/manifest.json, then\n"
     "the build-time folder. --plots DIR also writes DIR/<recording>.svg (ekf estimate with its\n"
     "truth, seen from above) and the paper's Figs. 2-3 (fig2-*.svg, fig3-*.svg: the seed\n"
-    "pipeline on the simulated paper walk, calibration off and on).\n";
+    "pipeline on the simulated paper walk, calibration off and on).\n"
+    "Recordings whose truth is `steps` (phone-steps/manifest.json) run through the hand-held\n"
+    "estimator instead and are scored on their step count and step times (phone tables).\n";
 
 OutputFormat format_from(const std::string& name) {
   if (name == "markdown") return OutputFormat::markdown;
@@ -80,7 +83,32 @@ void evaluate_and_print(const CliOptions& options, std::ostream& out, std::ostre
                                 ? fs::path(manifest_path).parent_path().string()
                                 : options.datasets_dir;
   evaluation.jobs = options.jobs;
-  const auto recordings = select(read_manifest_file(manifest_path), options.only);
+  const auto listed = select(read_manifest_file(manifest_path), options.only);
+  // Phones with step truth go to the hand-held evaluation; the rest as before.
+  std::vector<RecordingInfo> recordings;
+  std::vector<std::string> phone_names;
+  for (const RecordingInfo& info : listed) {
+    if (info.truth_name == "steps") phone_names.push_back(info.name);
+    else recordings.push_back(info);
+  }
+  if (!phone_names.empty()) {
+    std::vector<StepsRecordingInfo> phones;
+    for (const StepsRecordingInfo& info : read_steps_manifest_file(manifest_path)) {
+      if (std::find(phone_names.begin(), phone_names.end(), info.name) != phone_names.end())
+        phones.push_back(info);
+    }
+    const std::vector<StepsResult> phone_results = evaluate_steps(phones, evaluation.datasets_dir);
+    err << "pdr-eval: " << phone_results.size() << " phone recordings (steps truth)\n";
+    if (options.format == OutputFormat::json) write_steps_json(out, phone_results);
+    else write_steps_markdown(out, phone_results);
+    if (recordings.empty()) return;
+    if (options.format == OutputFormat::json) {
+      err << "pdr-eval: JSON holds one kind of truth at a time: the phones were written, pass "
+             "--only to run the other recordings\n";
+      return;
+    }
+    out << '\n';
+  }
 
   const auto start = std::chrono::steady_clock::now();
   const auto results = evaluate_all(recordings, evaluation);

@@ -10,7 +10,9 @@ namespace {
 
 constexpr std::string_view kUsage =
     "Usage: pdr-track [OPTIONS] FILE.csv\n"
-    "Replays a recording (t,ax,ay,az,gx,gy,gz[,mx,my,mz][,px,py,pz]) through the estimator.\n"
+    "Replays a recording (t,ax,ay,az[,gx,gy,gz][,mx,my,mz][,px,py,pz]) through the estimator.\n"
+    "Without gx,gy,gz (a phone with no gyroscope) only --placement handheld runs: steps and\n"
+    "distance, heading reported degraded.\n"
     "Writes the trajectory CSV (t,x,y,z,vx,vy,vz,qw,qx,qy,qz,stance) on stdout and a\n"
     "one-line summary on stderr.\n"
     "\n"
@@ -19,7 +21,8 @@ constexpr std::string_view kUsage =
     "  --calibration on|off     stationary gyro-bias calibration at the start (default on)\n"
     "  --resample HZ            block-average to HZ samples per second first\n"
     "  --placement foot|handheld  foot-mounted IMU (default) or phone in the hand (steps and\n"
-    "                           heading, no zero-velocity updates)\n"
+    "                           heading, no zero-velocity updates; the summary adds the carry\n"
+    "                           mode found, hand|pocket|bag|swinging, and heading=ok|degraded)\n"
     "  --format csv|pedometer-log input format (default csv); pedometer-log is `STEPS LENGTH_M`\n"
     "                           then `EPOCH_MS AX AY AZ` lines (accelerometer only)\n"
     "  --step-scale K           handheld: per-user factor on every step length (default 1;\n"
@@ -27,6 +30,8 @@ constexpr std::string_view kUsage =
     "  --format sensor-logger   FILE is a Sensor Logger export, its folder or .zip\n"
     "                           (Accelerometer.csv + Gravity.csv or TotalAcceleration.csv,\n"
     "                           Gyroscope.csv, Metadata.csv, ...)\n"
+    "  --format phyphox         FILE is a phyphox export: its .zip, folder or one CSV table\n"
+    "                           (accelerometer with g; gyroscope, magnetometer optional)\n"
     "  --plot FILE.svg          also draw the track seen from above (to scale, steps, start/end,\n"
     "                           the truth beside it when the file has px,py,pz)\n"
     "  -h, --help               show this help\n"
@@ -64,7 +69,8 @@ void apply(TrackOptions& options, std::string_view name, std::string_view value)
     if (value == "csv") options.format = InputFormat::csv;
     else if (value == "pedometer-log") options.format = InputFormat::pedometer_log;
     else if (value == "sensor-logger") options.format = InputFormat::sensor_logger;
-    else bad_value(name, "csv, pedometer-log or sensor-logger", value);
+    else if (value == "phyphox") options.format = InputFormat::phyphox;
+    else bad_value(name, "csv, pedometer-log, sensor-logger or phyphox", value);
   } else if (name == "--step-scale") {
     options.step_scale = parse_positive(name, "a positive factor", value);
   } else if (name == "--plot") {

@@ -8,6 +8,7 @@
 
 #include "pdr/core/estimator.h"
 #include "pdr/proto/pedometer_log.h"
+#include "pdr/proto/phyphox.h"
 #include "pdr/proto/recording_csv.h"
 #include "pdr/proto/sensor_logger.h"
 #include "pdr/track/track.h"
@@ -40,6 +41,8 @@ Input read_input(const TrackOptions& options) {
     input.true_steps = log.true_steps;
     input.true_distance_m = log.true_steps * log.true_step_length_m;
     input.recording = std::move(log.recording);
+  } else if (options.format == InputFormat::phyphox) {
+    input.recording = proto::phyphox::read_export(options.input_path).recording;
   } else if (options.format == InputFormat::sensor_logger) {
     input.recording = proto::sensor_logger::read_export(options.input_path).recording;
   } else {
@@ -47,6 +50,12 @@ Input read_input(const TrackOptions& options) {
   }
   if (options.resample_hz) {
     input.recording = proto::resample_block_average(input.recording, *options.resample_hz);
+  }
+  if (!input.recording.has_gyro && options.placement == Placement::foot) {
+    // Zero-velocity updates integrate the rates: a foot-mounted IMU without them cannot track.
+    throw proto::RecordingError(options.input_path +
+                                ": no gyroscope (columns gx,gy,gz): foot-mounted tracking needs "
+                                "one; for a phone use --placement handheld (steps and distance)");
   }
   return input;
 }
@@ -103,13 +112,19 @@ void write_summary(std::ostream& err, const TrackOptions& options, const Input& 
   if (input.true_steps) {
     line << " truth_steps=" << *input.true_steps << " truth_distance_m=" << input.true_distance_m;
   }
+  if (options.placement == Placement::handheld) {
+    line << " carry=" << to_string(diagnostics.carry_mode)
+         << " heading=" << (diagnostics.heading_degraded ? "degraded" : "ok");
+  }
   line << " steps=" << diagnostics.steps << " distance_m=" << diagnostics.distance_m << '\n';
   err << line.str();
 }
 
 int track(const TrackOptions& options, std::ostream& out, std::ostream& err) {
   const Input input = read_input(options);
-  Estimator estimator(estimator_settings(options));
+  EstimatorSettings settings = estimator_settings(options);
+  settings.handheld.gyroscope = input.recording.has_gyro;
+  Estimator estimator(settings);
   PlotInput plot;
   const Pose last_pose = replay(estimator, input, out, options.plot_svg_path ? &plot : nullptr);
   if (!out) {

@@ -62,6 +62,17 @@ inline bool is_rejected(SampleStatus status) {
          status == SampleStatus::rejected_time_backwards;
 }
 
+/// Where a hand-held phone is carried, as the estimator detects it (foot placement: unknown).
+enum class CarryMode {
+  unknown,   ///< not walking yet (or not a phone)
+  hand,      ///< held in front, to be read: its heading is the walking direction
+  pocket,    ///< in a trouser pocket: turns with the thigh
+  bag,       ///< carried on the body (bag, neck pouch, armband): sways, orientation unknown
+  swinging,  ///< in a hand swinging at the side
+};
+
+const char* to_string(CarryMode mode);
+
 struct EstimatorOutput {
   SampleStatus status = SampleStatus::ok;
   Pose pose;
@@ -77,6 +88,10 @@ struct EstimatorDiagnostics {
   Vec3 gyro_bias_radps;           ///< current estimate (ekf) or the calibrated value (seed)
   Vec3 accel_bias_mps2;           ///< current estimate (ekf), zero in seed mode
   double detector_statistic = 0.0;///< last zero-velocity test statistic
+  CarryMode carry_mode = CarryMode::unknown;  ///< hand-held: where the phone is carried
+  /// Hand-held: the heading is not the walking direction (the phone is not held in front, or
+  /// there is no gyroscope); steps and distance stay valid. Always false for the foot.
+  bool heading_degraded = false;
 };
 
 class Estimator {

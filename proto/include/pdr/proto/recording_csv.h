@@ -1,5 +1,7 @@
 // The shared recording layout (../shared/datasets/README.md):
 //   header `t,ax,ay,az,gx,gy,gz` then optionally `mx,my,mz` and/or `px,py,pz` (any order after t).
+//   The gyroscope is optional too (a phone without one): `t,ax,ay,az` alone is a recording; its
+//   samples then carry zero rates and Recording::has_gyro is false.
 // t in seconds from the first sample, accel in m/s^2 (gravity included), gyro in rad/s,
 // magnetic field in uT, truth position in metres.
 #pragma once
@@ -23,6 +25,7 @@ class RecordingError : public std::runtime_error {
 
 struct Recording {
   std::vector<ImuSample> samples;
+  bool has_gyro = true;           ///< false: the source had no gyroscope (rates are zero)
   std::vector<Vec3> mag_uT;       ///< empty, or one per sample (then also in each sample, has_mag)
   std::vector<Vec3> truth_p_m;    ///< empty, or one per sample
 };

@@ -23,14 +23,14 @@ inline constexpr int kExitBadInput = 1;  ///< unreadable or malformed recording,
 inline constexpr int kExitUsage = 2;     ///< bad or unsupported options
 
 using Placement = pdr::Placement;  // foot | handheld, the estimator's own choice
-enum class InputFormat { csv, pedometer_log, sensor_logger };
+enum class InputFormat { csv, pedometer_log, sensor_logger, phyphox };
 
 struct TrackOptions {
   Mode mode = Mode::ekf;                    ///< --mode ekf|seed
   bool calibration = true;                  ///< --calibration on|off
   std::optional<double> resample_hz;        ///< --resample HZ: block average first, Hz (> 0)
   Placement placement = Placement::foot;    ///< --placement foot|handheld
-  InputFormat format = InputFormat::csv;    ///< --format csv|pedometer-log|sensor-logger
+  InputFormat format = InputFormat::csv;    ///< --format csv|pedometer-log|sensor-logger|phyphox
   double step_scale = 1.0;                  ///< --step-scale K: handheld step lengths x K (> 0)
   std::optional<std::string> plot_svg_path; ///< --plot FILE.svg: also write the plot
   bool help = false;                        ///< --help / -h
