@@ -1,5 +1,7 @@
 #include "carry_mode.h"
 
+#include <Eigen/Geometry>  // cross()
+
 #include <algorithm>
 #include <cmath>
 

@@ -1,5 +1,6 @@
 #include "pdr/core/estimator.h"
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 
@@ -60,7 +61,10 @@ struct Estimator::Impl {
   // first sample of motion, as it was fitted.
   static CalibrationSettings calibration_settings(const EstimatorSettings& s) {
     CalibrationSettings c = s.calibration;
-    if (s.placement == Placement::handheld) c.motion_lookback_s = 0.0;
+    if (s.placement == Placement::handheld) {
+      c.motion_lookback_s = 0.0;
+      c.motion_accel_mps2 = std::min(c.motion_accel_mps2, s.handheld.calibration_motion_accel_mps2);
+    }
     return c;
   }
 

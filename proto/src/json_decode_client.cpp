@@ -141,6 +141,14 @@ std::optional<Error> read_estimator_options(const Json& object, Hello& hello) {
     }
     hello.step_scale = scale.value();
   }
+  if (find(object, "gyroscope") != nullptr) {
+    Result<bool> gyroscope = as_hello_field(read_bool(object, "gyroscope"));
+    if (!gyroscope) return gyroscope.error();
+    hello.gyroscope = gyroscope.value();
+  }
+  if (!hello.gyroscope && hello.placement == Placement::foot) {
+    return hello_error("gyroscope false needs placement \"handheld\": foot tracking integrates the rates");
+  }
   return std::nullopt;
 }
 

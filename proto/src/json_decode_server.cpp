@@ -172,6 +172,13 @@ Result<ServerMessage> decode_ended(const Json& o) {
     if (!decoded) return decoded.error();
     m.pose = decoded.value();
   }
+  if (find(o, "carry_mode") != nullptr) {
+    Result<std::string> carry = read_string(o, "carry_mode");
+    if (!carry) return carry.error();
+    m.carry_mode = carry.value();
+    Result<std::string> heading = read_string(o, "heading");
+    m.heading_degraded = heading && heading.value() == "degraded";
+  }
   return ServerMessage{std::move(m)};
 }
 

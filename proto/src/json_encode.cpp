@@ -166,6 +166,10 @@ std::string encode_hello(const Hello& hello) {
     put_key(out, "step_scale");
     put_double(out, *hello.step_scale);
   }
+  if (!hello.gyroscope) {
+    put_key(out, "gyroscope");
+    out += "false";
+  }
   if (hello.encoding) put_string_field(out, "encoding", to_string(*hello.encoding));
   if (hello.session_id) put_string_field(out, "session_id", *hello.session_id);
   out += '}';
@@ -306,6 +310,11 @@ std::string encode_ended(const EndedMessage& ended) {
     append_pose_array(out, *ended.pose);
   } else {
     out += "null";
+  }
+  if (ended.carry_mode) {
+    put_string_field(out, "carry_mode", *ended.carry_mode);
+    put_key(out, "heading");
+    out += ended.heading_degraded ? "\"degraded\"" : "\"ok\"";
   }
   out += '}';
   return out;

@@ -226,6 +226,12 @@ RestResponse post_recording(const RestCall& call) {
   }
   const UploadedRecording upload = parse_upload(call.request.body, format);
   params.placement = placement.value_or(upload.placement);
+  if (!upload.recording.has_gyro) {
+    // Zero-velocity tracking integrates the rates; a phone's steps need none.
+    if (params.placement == proto::Placement::foot)
+      throw ApiError(400, "bad_recording", "the recording has no gyroscope: placement=foot needs one (use placement=handheld)");
+    params.settings.handheld.gyroscope = false;
+  }
   const std::vector<ImuSample>& samples = upload.recording.samples;
   const double span_s = seconds_from_us(samples.back().t_us - samples.front().t_us);
   if (!rate_hz) {

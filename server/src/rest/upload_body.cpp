@@ -1,6 +1,7 @@
 #include "rest/upload_body.h"
 
 #include "pdr/proto/pedometer_log.h"
+#include "pdr/proto/phyphox.h"
 #include "pdr/proto/sensor_logger.h"
 #include "pdr/proto/zip_archive.h"
 #include "rest/rest_api.h"
@@ -14,7 +15,9 @@ UploadFormat format_of(std::string_view body, std::string_view format) {
   if (format == "csv") return UploadFormat::csv;
   if (format == "pedometer-log") return UploadFormat::pedometer_log;
   if (format == "sensor-logger") return UploadFormat::sensor_logger;
-  throw ApiError(400, "bad_parameter", "\"format\" must be csv, pedometer-log or sensor-logger");
+  if (format == "phyphox") return UploadFormat::phyphox;
+  throw ApiError(400, "bad_parameter",
+                 "\"format\" must be csv, pedometer-log, sensor-logger or phyphox");
 }
 
 }  // namespace
@@ -38,9 +41,20 @@ UploadedRecording parse_upload(std::string_view body, std::string_view format) {
         upload.placement = proto::Placement::handheld;  // a phone app; foot-strapped: say so
         break;
       }
+      case UploadFormat::phyphox: {
+        // A zip is the app's shared export; anything else one of its CSV tables.
+        upload.recording = proto::looks_like_zip(body)
+                               ? proto::phyphox::parse_export(proto::read_zip(body)).recording
+                               : proto::phyphox::parse_csv("upload.csv", body).recording;
+        upload.placement = proto::Placement::handheld;
+        break;
+      }
     }
+  } catch (const proto::ZipError& e) {
+    throw ApiError(400, "bad_recording", std::string("the body is not a phyphox export: ") + e.what());
   } catch (const proto::RecordingError& e) {
-    static constexpr const char* kNames[] = {"a recording CSV", "a pedometer log", "a Sensor Logger export (.zip)"};
+    static constexpr const char* kNames[] = {"a recording CSV", "a pedometer log", "a Sensor Logger export (.zip)",
+                                             "a phyphox export"};
     throw ApiError(400, "bad_recording",
                    std::string("the body is not ") + kNames[static_cast<int>(upload.format)] + ": " + e.what());
   }

@@ -16,6 +16,7 @@ enum class UploadFormat {
   csv,            ///< the shared recording layout (pdr-track's default)
   pedometer_log,  ///< ../shared/datasets/phone-pedometer: `STEPS LENGTH_M` then `EPOCH_MS AX AY AZ`
   sensor_logger,  ///< a Sensor Logger export as the app shares it: a .zip of its CSV files
+  phyphox,        ///< a phyphox export: its .zip, or one CSV table ("Time (s)",...)
 };
 
 struct UploadedRecording {
@@ -25,8 +26,8 @@ struct UploadedRecording {
   proto::Placement placement = proto::Placement::foot;  ///< the format's usual placement
 };
 
-/// `format` "csv", "pedometer-log", "sensor-logger", or "" to detect: a zip is a Sensor Logger
-/// export, anything else the recording CSV. Throws ApiError 400 (bad_parameter for an unknown
+/// `format` "csv", "pedometer-log", "sensor-logger", "phyphox", or "" to detect: a zip is a
+/// Sensor Logger export, anything else the recording CSV. Throws ApiError 400 (bad_parameter for an unknown
 /// format, bad_recording naming what is wrong with the body).
 UploadedRecording parse_upload(std::string_view body, std::string_view format);
 

@@ -37,6 +37,7 @@ SessionParams session_params(const proto::Hello& hello, std::string session_id,
   params.settings.calibration.enabled = hello.calibration;
   params.output_rate_hz = hello.output_rate_hz.value_or(default_output_rate_hz);
   if (hello.step_scale) params.settings.handheld.length.device_scale = *hello.step_scale;
+  params.settings.handheld.gyroscope = hello.gyroscope;
   return params;
 }
 
@@ -219,8 +220,13 @@ proto::LiveMessage SessionState::live_message() const {
 
 proto::EndedMessage SessionState::ended_message() const {
   const EstimatorDiagnostics diagnostics = estimator_.diagnostics();
-  return {params_.session_id, acked_seq_,           samples_applied_,
-          diagnostics.steps,  diagnostics.distance_m, last_pose_};
+  proto::EndedMessage ended{params_.session_id, acked_seq_,           samples_applied_,
+                            diagnostics.steps,  diagnostics.distance_m, last_pose_};
+  if (params_.placement == proto::Placement::handheld) {
+    ended.carry_mode = to_string(diagnostics.carry_mode);
+    ended.heading_degraded = diagnostics.heading_degraded;
+  }
+  return ended;
 }
 
 SessionSummary SessionState::summary(bool ended_by_device) const {

@@ -25,6 +25,8 @@ std::string settings_json(const SessionParams& params) {
          {"gyro_unit", gyro_name(params.gyro_unit)}};
   // Only where it does something: foot sessions keep the settings they always had.
   if (params.placement == proto::Placement::handheld) j["step_scale"] = params.settings.handheld.length.device_scale;
+  // Written only when absent, so that sessions with a gyroscope keep their stored bytes.
+  if (!params.settings.handheld.gyroscope) j["gyroscope"] = false;
   return j.dump();
 }
 
@@ -58,8 +60,11 @@ void apply_settings_json(SessionParams& params, std::string_view text) {
         bad(key, "must be a number in 0.3 .. 3 (1: the model's step length)");
       }
       params.settings.handheld.length.device_scale = value.get<double>();
+    } else if (key == "gyroscope") {
+      if (!value.is_boolean()) bad(key, "must be true or false");
+      params.settings.handheld.gyroscope = value.get<bool>();
     } else {
-      bad(key, "is not a setting (mode, calibration, output_rate_hz, step_scale)");
+      bad(key, "is not a setting (mode, calibration, output_rate_hz, step_scale, gyroscope)");
     }
   }
 }

@@ -82,6 +82,10 @@ struct HandheldSettings {
   Vec3 top_axis_body{0.0, 1.0, 0.0};      ///< the phone's top edge, body axes (unit vector)
   Vec3 camera_axis_body{0.0, 0.0, -1.0};  ///< out of the back of the phone, body axes (unit)
   double max_gap_s = 0.5;                 ///< a longer time step restarts the sample clock, s
+  /// The still-window wait ends (tracking starts) once |f| is this far from g: a phone held in
+  /// front walks with |f| within +-1 m/s^2, under the foot's 2 m/s^2, and a wait to the 15-s
+  /// timeout lost up to 9 % of a walk's steps (phone-steps, Samsung at 100 Hz), m/s^2.
+  double calibration_motion_accel_mps2 = 0.5;
   /// The phone sends angular rates. false (an accelerometer-only phone): the rates are ignored,
   /// the attitude is tilt from gravity only and the heading is reported degraded.
   bool gyroscope = true;

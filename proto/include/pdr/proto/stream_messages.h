@@ -148,6 +148,9 @@ struct Hello {
   bool calibration = true;
   std::optional<double> output_rate_hz;   ///< 0 = every sample; absent: the server's default
   std::optional<double> step_scale;       ///< handheld: per-user factor on step lengths (1 = none)
+  /// handheld: false for a phone with no gyroscope; the frames' gx,gy,gz are then ignored (send
+  /// zeros) and the heading is reported degraded. A foot session needs one (refused).
+  bool gyroscope = true;
   std::optional<Encoding> encoding;       ///< informational
   std::optional<std::string> session_id;  ///< resume
 };
@@ -218,6 +221,10 @@ struct EndedMessage {
   std::uint32_t steps = 0;
   double distance_m = 0.0;
   std::optional<Pose> pose;  ///< last pose; absent if the session got no sample
+  /// Hand-held sessions: where the phone was carried ("hand", "pocket", "bag", "swinging",
+  /// "unknown") and whether the heading is the walking direction; absent for the foot.
+  std::optional<std::string> carry_mode{};
+  bool heading_degraded = false;
 };
 
 struct ErrorMessage {
