@@ -2,6 +2,7 @@
 # Rewrites the accuracy tables of docs/accuracy.md and README.md from what the tools print:
 #   pdr-eval --format markdown        -> docs/accuracy.md, between <!-- pdr-eval:foot:begin/end -->
 #   pdr-track on phone-pedometer/*.log -> docs/accuracy.md, between <!-- pdr-track:handheld:... -->
+#   pdr-eval on phone-steps/manifest.json -> docs/accuracy.md, between <!-- pdr-eval:phones:... -->
 #   the README's target/measured/met   -> README.md, between <!-- pdr-eval:summary:begin/end -->
 # Usage: tests/docs/accuracy-tables.sh write|check [BUILD_DIR] [DATASETS_DIR]
 #   write: rewrite the marked blocks in place (what tests/docs/regenerate-accuracy.sh runs).
@@ -33,6 +34,13 @@ trap 'rm -rf "$work"' EXIT
 # --- what the tools print ---------------------------------------------------------------------
 "$eval_exe" --datasets "$datasets" --manifest "$datasets/manifest.json" --format markdown \
   --jobs 2 > "$work/foot.md"
+
+# Phones in any placement (step truth): their own manifest.
+if [[ -f $datasets/phone-steps/manifest.json ]]; then
+  "$eval_exe" --manifest "$datasets/phone-steps/manifest.json" --format markdown > "$work/phones.md"
+else
+  echo "(phone-steps/ absent: no table)" > "$work/phones.md"
+fi
 
 # Hand-held: every pedometer log of the folder (it has no manifest: its own listing is the list).
 {
@@ -120,6 +128,7 @@ replace() {
 rewrite() {  # rewrite DIR: the marked blocks of DIR/docs/accuracy.md and DIR/README.md
   replace "$1/docs/accuracy.md" pdr-eval:foot "$work/foot.md"
   replace "$1/docs/accuracy.md" pdr-track:handheld "$work/handheld.md"
+  replace "$1/docs/accuracy.md" pdr-eval:phones "$work/phones.md"
   replace "$1/README.md" pdr-eval:summary "$work/summary.md"
 }
 

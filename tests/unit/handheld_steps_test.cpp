@@ -84,16 +84,16 @@ TEST(WalkGate, SinglePeaksAreHeldAndARunIsReleasedWhole) {
   for (const std::int64_t t_us : {0, 3000000, 6000000}) gate.push({t_us});
   // THEN nothing is released
   EXPECT_TRUE(drain(gate).empty());
-  // WHEN four steps follow 0.5 s apart
-  for (int k = 1; k <= 4; ++k) gate.push({6000000 + k * 500000});
+  // WHEN four steps follow 0.5 s apart, the first 1.5 s after the last lone peak
+  for (int k = 0; k < 4; ++k) gate.push({7500000 + k * 500000});
   // THEN the four are released, oldest first, without the lone peak before them
-  EXPECT_EQ(drain(gate), (std::vector<std::int64_t>{6500000, 7000000, 7500000, 8000000}));
+  EXPECT_EQ(drain(gate), (std::vector<std::int64_t>{7500000, 8000000, 8500000, 9000000}));
   EXPECT_TRUE(gate.walking());
   // AND a later step of the same walk comes out at once
-  gate.push({8500000});
-  EXPECT_EQ(drain(gate), std::vector<std::int64_t>{8500000});
+  gate.push({9500000});
+  EXPECT_EQ(drain(gate), std::vector<std::int64_t>{9500000});
   // AND after a pause the gate holds again
-  gate.push({12000000});
+  gate.push({13000000});
   EXPECT_FALSE(gate.walking());
   EXPECT_TRUE(drain(gate).empty());
 }

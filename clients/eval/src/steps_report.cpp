@@ -133,7 +133,7 @@ nlohmann::json groups_json(const std::vector<StepsResult>& results, const KeyOf&
 }  // namespace
 
 void write_steps_markdown(std::ostream& out, const std::vector<StepsResult>& results) {
-  out << "## Phones: steps in any placement (hand-held estimator, defaults)\n\n"
+  out << "### Steps in any placement (hand-held estimator, defaults)\n\n"
          "Count error = (counted - true) / true. Matched = true steps with a detected step "
          "within 0.3 s (one to one). Half A (traces -1, -3) chose the settings; half B (-2, -4) "
          "is held out.\n\n";
