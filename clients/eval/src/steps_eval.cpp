@@ -1,3 +1,5 @@
+#include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
@@ -11,6 +13,8 @@
 
 namespace pdr::eval {
 namespace {
+
+constexpr std::size_t kCarryModes = 5;  // CarryMode::unknown .. swinging
 
 StepsRecordingInfo steps_info_from(const nlohmann::json& entry) {
   StepsRecordingInfo info;
@@ -43,8 +47,12 @@ StepsResult run_one(const StepsRecordingInfo& info, const std::string& datasets_
   settings.handheld.gyroscope = recording.has_gyro;
   Estimator estimator(settings);
   std::vector<Step> steps;
+  std::array<std::size_t, kCarryModes> steps_per_mode{};  // the mode reported at each step
   for (const ImuSample& sample : recording.samples) {
-    if (const EstimatorOutput out = estimator.update(sample); out.step) steps.push_back(*out.step);
+    if (const EstimatorOutput out = estimator.update(sample); out.step) {
+      steps.push_back(*out.step);
+      ++steps_per_mode[static_cast<std::size_t>(estimator.diagnostics().carry_mode)];
+    }
   }
   const EstimatorDiagnostics diagnostics = estimator.diagnostics();
   StepsResult result;
@@ -56,7 +64,8 @@ StepsResult run_one(const StepsRecordingInfo& info, const std::string& datasets_
                                              : 0.0;
   result.true_in_file = true_s.size();
   result.matched = count_matched_steps(true_s, step_times_of(steps), kMatchToleranceS);
-  result.carry_mode = diagnostics.carry_mode;
+  result.carry_mode = static_cast<CarryMode>(
+      std::max_element(steps_per_mode.begin(), steps_per_mode.end()) - steps_per_mode.begin());
   result.heading_degraded = diagnostics.heading_degraded;
   return result;
 }

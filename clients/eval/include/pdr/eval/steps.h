@@ -53,7 +53,7 @@ struct StepsResult {
   double error_percent = 0.0;     ///< 100 (counted - true) / true
   std::size_t true_in_file = 0;   ///< times in the steps file
   std::size_t matched = 0;        ///< true steps with a detected step within the tolerance
-  CarryMode carry_mode = CarryMode::unknown;  ///< reported at the end of the recording
+  CarryMode carry_mode = CarryMode::unknown;  ///< the mode reported at most of its steps
   bool heading_degraded = false;
 };
 
