@@ -19,14 +19,19 @@ CarryModeClassifier::CarryModeClassifier(const CarryModeSettings& settings)
 void CarryModeClassifier::follow_period(double dt_s) {
   if (period_s_ != 0.0 && std::abs(dt_s - period_s_) <= kReweighFraction * period_s_) return;
   period_s_ = dt_s;
-  fast_weight_ = std::min(1.0, dt_s / settings_.fast_time_constant_s);
-  gravity_weight_ = std::min(1.0, dt_s / settings_.gravity_time_constant_s);
-  feature_weight_ = std::min(1.0, dt_s / settings_.feature_time_constant_s);
+  // Features of a 0.1-s direction and 3-s means need no more than ~50 samples a second: every
+  // stride-th sample is used, so a 400-Hz phone pays for 50.
+  stride_ = std::max(1, static_cast<int>(settings_.max_feature_period_s / dt_s));
+  const double used_period_s = stride_ * dt_s;
+  fast_weight_ = std::min(1.0, used_period_s / settings_.fast_time_constant_s);
+  gravity_weight_ = std::min(1.0, used_period_s / settings_.gravity_time_constant_s);
+  feature_weight_ = std::min(1.0, used_period_s / settings_.feature_time_constant_s);
 }
 
 void CarryModeClassifier::update(const Eigen::Vector3d& accel_mps2, double accel_norm_mps2,
                                  double dt_s) {
-  if (!(dt_s > 0.0)) return;
+  if (!(dt_s > 0.0) || ++skipped_ < stride_) return;
+  skipped_ = 0;
   if (!started_) {
     fast_mps2_ = gravity_mps2_ = accel_mps2;
     mean_norm_mps2_ = accel_norm_mps2;

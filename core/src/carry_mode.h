@@ -30,6 +30,7 @@ class CarryModeClassifier {
   explicit CarryModeClassifier(const CarryModeSettings& settings);
 
   /// One sample: specific force (body axes, m/s^2), its norm and the sample period (s, > 0).
+  /// Only every stride-th sample is used (CarryModeSettings::max_feature_period_s).
   void update(const Eigen::Vector3d& accel_mps2, double accel_norm_mps2, double dt_s);
   /// A step was taken: classify from the features now.
   void on_step();
@@ -44,6 +45,8 @@ class CarryModeClassifier {
   CarryModeSettings settings_;
   bool started_ = false;
   double period_s_ = 0.0;  // the period the weights below were computed for
+  int stride_ = 1;         // every stride_-th sample updates the features
+  int skipped_ = 0;
   double fast_weight_ = 0.0, gravity_weight_ = 0.0, feature_weight_ = 0.0;
   Eigen::Vector3d fast_mps2_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d gravity_mps2_ = Eigen::Vector3d::Zero();

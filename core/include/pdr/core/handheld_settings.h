@@ -42,6 +42,7 @@ struct CarryModeSettings {
   double fast_time_constant_s = 0.1;     ///< the specific force direction, smoothed, s
   double gravity_time_constant_s = 3.0;  ///< the slow (gravity) direction it swings about, s
   double feature_time_constant_s = 4.0;  ///< swing and bounce are means over about this, s
+  double max_feature_period_s = 0.02;    ///< features use a sample at least this often (50 Hz), s
   double hand_max_tilt_swing_rad = 0.165;   ///< hand: swings less than 9.5 deg RMS
   double hand_min_flatness = 0.7;           ///< and lies within 45 deg of flat (|g_z| / g)
   double swinging_min_swing_per_bounce = 0.11;  ///< swinging: tilt swing (rad) per m/s^2 of
