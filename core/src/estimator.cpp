@@ -1,5 +1,6 @@
 #include "pdr/core/estimator.h"
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 
@@ -35,6 +36,17 @@ const char* to_string(SampleStatus status) {
   return "unknown";
 }
 
+const char* to_string(CarryMode mode) {
+  switch (mode) {
+    case CarryMode::unknown: return "unknown";
+    case CarryMode::hand: return "hand";
+    case CarryMode::pocket: return "pocket";
+    case CarryMode::bag: return "bag";
+    case CarryMode::swinging: return "swinging";
+  }
+  return "unknown";
+}
+
 namespace {
 // Branch-free (& on bools): every sample takes this test.
 bool within(const Vec3& v, double limit) {
@@ -49,7 +61,10 @@ struct Estimator::Impl {
   // first sample of motion, as it was fitted.
   static CalibrationSettings calibration_settings(const EstimatorSettings& s) {
     CalibrationSettings c = s.calibration;
-    if (s.placement == Placement::handheld) c.motion_lookback_s = 0.0;
+    if (s.placement == Placement::handheld) {
+      c.motion_lookback_s = 0.0;
+      c.motion_accel_mps2 = std::min(c.motion_accel_mps2, s.handheld.calibration_motion_accel_mps2);
+    }
     return c;
   }
 
@@ -238,6 +253,8 @@ EstimatorDiagnostics Estimator::diagnostics() const {
     d.distance_m = impl_->handheld->distance_m();
     d.gyro_bias_radps = detail::to_vec3(impl_->handheld->gyro_bias_radps());
     d.detector_statistic = impl_->handheld->step_signal_mps2();
+    d.carry_mode = impl_->handheld->carry_mode();
+    d.heading_degraded = impl_->handheld->heading_degraded();
   }
   return d;
 }
