@@ -17,6 +17,7 @@ add_library(pdr_server
   src/auth.cpp
   src/config.cpp
   src/metrics.cpp
+  src/options.cpp
   src/server.cpp
   src/token_command.cpp
   # net/: accepting, HTTP and WebSocket connections, Beast compiled once

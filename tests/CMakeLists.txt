@@ -27,7 +27,15 @@ if(TARGET pdr::storage)
   target_link_libraries(pdr_unit_tests PRIVATE pdr::storage)
 endif()
 if(TARGET pdr::server)
+  # server/src: the options table and the session pipeline are internal modules too.
+  target_include_directories(pdr_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
   target_link_libraries(pdr_unit_tests PRIVATE pdr::server)
+endif()
+# docs/deployment.md's configuration table is what pdr-server prints (cmake/options-doc.cmake
+# with -DUPDATE=ON rewrites it).
+if(TARGET pdr-server)
+  add_test(NAME options_doc COMMAND ${CMAKE_COMMAND} -DPDR_SERVER=$<TARGET_FILE:pdr-server>
+           -DDOC=${PROJECT_SOURCE_DIR}/docs/deployment.md -P ${PROJECT_SOURCE_DIR}/cmake/options-doc.cmake)
 endif()
 if(TARGET pdr::web_assets)
   target_link_libraries(pdr_unit_tests PRIVATE pdr::web_assets)

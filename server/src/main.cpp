@@ -67,6 +67,10 @@ int main(int argc, char** argv) {
     std::cout << server_usage();
     return kExitOk;
   }
+  if (config.print_options_markdown) {
+    std::cout << options_markdown();
+    return kExitOk;
+  }
   try {
     raise_open_file_limit();
     std::shared_ptr<pdr::storage::Store> database = open_database(config);

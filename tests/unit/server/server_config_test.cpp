@@ -2,9 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
+#include "options.h"
 #include "pdr/server/config.h"
 #include "pdr/server/http_target.h"
 
@@ -91,6 +93,48 @@ TEST(ServerConfig, HelpIsAFlagNotAnError) {
   EXPECT_TRUE(Sources{}.load({"-h"}).help);
   EXPECT_NE(server_usage().find("--max-sessions"), std::string_view::npos);
   EXPECT_NE(server_usage().find("PDR_"), std::string_view::npos);
+}
+
+TEST(ServerOptions, EveryDefaultReadsBackThroughFlagEnvironmentAndFile) {
+  const ServerConfig defaults;
+  std::vector<std::string> args;
+  Sources env;
+  std::string file;
+  for (const OptionSpec& option : server_options()) {
+    const std::string value = option.show(defaults);
+    args.push_back("--" + std::string(option.name) + "=" + value);
+    if (option.name == "config") continue;  // names the file itself
+    env.env[env_name(option.name)] = value;
+    file += std::string(option.name) + " = " + value + "\n";
+  }
+  env.files["all.conf"] = file;
+  const ServerConfig from_flags = Sources{}.load(args);
+  const ServerConfig from_env = env.load({});
+  const ServerConfig from_file = env.load({"--config", "all.conf"});
+  for (const OptionSpec& option : server_options()) {
+    EXPECT_EQ(option.show(from_flags), option.show(defaults)) << "--" << option.name;
+    EXPECT_EQ(option.show(from_env), option.show(defaults)) << env_name(option.name);
+    if (option.name != "config") {
+      EXPECT_EQ(option.show(from_file), option.show(defaults)) << option.name;
+    }
+  }
+}
+
+TEST(ServerOptions, HelpAndMarkdownListEveryOptionOnce) {
+  const std::string usage = server_usage();
+  const std::string markdown = options_markdown();
+  std::set<std::string> names;
+  for (const OptionSpec& option : server_options()) {
+    EXPECT_TRUE(names.insert(std::string(option.name)).second) << option.name << " declared twice";
+    EXPECT_FALSE(option.help.empty()) << option.name;
+    const std::string flag = "--" + std::string(option.name) + " ";
+    EXPECT_NE(usage.find(flag), std::string::npos) << flag;
+    EXPECT_NE(markdown.find("`" + flag), std::string::npos) << flag;
+    EXPECT_NE(markdown.find("`" + env_name(option.name) + "`"), std::string::npos) << option.name;
+  }
+  EXPECT_NE(usage.find("(default 127.0.0.1:8080)"), std::string::npos) << usage;
+  EXPECT_NE(markdown.find("| `--storage sqlite\\|memory` | `PDR_STORAGE` | `sqlite` |"), std::string::npos)
+      << markdown;
 }
 
 TEST(ServerConfig, ErrorsNameTheOptionAndTheSource) {

@@ -51,6 +51,7 @@ struct ServerConfig {
   int rest_threads = 2;                      ///< threads for REST handlers and restores
   std::string config_file;                   ///< --config FILE (key = value lines)
   bool help = false;
+  bool print_options_markdown = false;  ///< --print-options-markdown: the docs' options table
 };
 
 /// Looks up an environment variable (injectable for tests).
@@ -75,7 +76,10 @@ void apply_config_text(ServerConfig& config, std::string_view text, const std::s
 /// or anything when no token is configured.
 bool token_accepted(const ServerConfig& config, std::string_view token);
 
-/// The --help text.
-std::string_view server_usage();
+/// The --help text, generated from the options table (src/options.cpp).
+std::string server_usage();
+/// The options as a markdown table (option, environment variable, default, meaning): the
+/// configuration table of docs/deployment.md, kept equal to it by a test.
+std::string options_markdown();
 
 }  // namespace pdr::server

@@ -1,0 +1,32 @@
+# Keeps the configuration table of docs/deployment.md equal to what pdr-server prints:
+#   cmake -DPDR_SERVER=path/to/pdr-server -DDOC=docs/deployment.md -P cmake/options-doc.cmake
+# fails when they differ; add -DUPDATE=ON to rewrite the part between the markers instead.
+set(begin_marker "<!-- options:begin -->")
+set(end_marker "<!-- options:end -->")
+execute_process(COMMAND ${PDR_SERVER} --print-options-markdown
+                OUTPUT_VARIABLE table RESULT_VARIABLE status)
+if(NOT status EQUAL 0)
+  message(FATAL_ERROR "${PDR_SERVER} --print-options-markdown failed (${status})")
+endif()
+file(READ ${DOC} doc)
+string(FIND "${doc}" "${begin_marker}\n" begin)
+string(FIND "${doc}" "${end_marker}" end)
+if(begin EQUAL -1 OR end EQUAL -1 OR end LESS begin)
+  message(FATAL_ERROR "${DOC}: no '${begin_marker}' ... '${end_marker}' section")
+endif()
+string(LENGTH "${begin_marker}\n" marker_length)
+math(EXPR content_begin "${begin} + ${marker_length}")
+math(EXPR content_length "${end} - ${content_begin}")
+string(SUBSTRING "${doc}" ${content_begin} ${content_length} documented)
+if(documented STREQUAL table)
+  return()
+endif()
+if(UPDATE)
+  string(SUBSTRING "${doc}" 0 ${content_begin} head)
+  string(SUBSTRING "${doc}" ${end} -1 tail)
+  file(WRITE ${DOC} "${head}${table}${tail}")
+  message(STATUS "${DOC}: options table rewritten")
+else()
+  message(FATAL_ERROR "${DOC}: the options table differs from `pdr-server --print-options-markdown`; "
+          "regenerate it: cmake -DPDR_SERVER=${PDR_SERVER} -DDOC=${DOC} -DUPDATE=ON -P ${CMAKE_CURRENT_LIST_FILE}")
+endif()
