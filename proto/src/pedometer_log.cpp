@@ -7,6 +7,8 @@
 #include <istream>
 #include <sstream>
 
+#include "text_lines.h"
+
 namespace pdr::proto {
 
 namespace {
@@ -16,14 +18,6 @@ constexpr std::size_t kSampleFields = 4;  // EPOCH_MS AX AY AZ
 
 [[noreturn]] void fail(std::size_t line_number, const std::string& what) {
   throw RecordingError("line " + std::to_string(line_number) + ": " + what);
-}
-
-std::string_view next_line(std::string_view& rest) {
-  const std::size_t newline = rest.find('\n');
-  std::string_view line = rest.substr(0, newline);
-  rest = newline == std::string_view::npos ? std::string_view{} : rest.substr(newline + 1);
-  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-  return line;
 }
 
 bool is_space(char c) { return c == ' ' || c == '\t'; }

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "number_format.h"
+#include "text_lines.h"
 
 namespace pdr::proto {
 
@@ -48,15 +49,6 @@ std::string_view trim(std::string_view s) {
 
 bool is_blank(std::string_view s) {
   return s.find_first_not_of(" \t\r\n") == std::string_view::npos;
-}
-
-// Splits off the next line (without its '\n' or "\r\n"); `rest` keeps what follows.
-std::string_view next_line(std::string_view& rest) {
-  const std::size_t newline = rest.find('\n');
-  std::string_view line = rest.substr(0, newline);
-  rest = newline == std::string_view::npos ? std::string_view{} : rest.substr(newline + 1);
-  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-  return line;
 }
 
 int slot_from_name(std::string_view name) {
