@@ -229,7 +229,7 @@ SessionSummary SessionState::summary(bool ended_by_device) const {
           diagnostics.distance_m, estimator_.calibration(), ended_by_device};
 }
 
-SessionInfo SessionState::info(std::int64_t started_unix_ms) const {
+SessionStart SessionState::info(std::int64_t started_unix_ms) const {
   return {params_.session_id, params_.device_id,       params_.sample_rate_hz, params_.placement,
           params_.settings,   params_.output_rate_hz, started_unix_ms,        params_.accel_unit,
           params_.gyro_unit};

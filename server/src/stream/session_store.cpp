@@ -2,7 +2,7 @@
 
 namespace pdr::server {
 
-void InMemorySessionStore::open_session(const SessionInfo& info) {
+void InMemorySessionStore::open_session(const SessionStart& info) {
   std::lock_guard lock(mutex_);
   Record& record = records_[info.session_id];
   record.info = info;

@@ -39,7 +39,7 @@ std::int64_t unix_now_us() {
 StorageSessionStore::StorageSessionStore(std::shared_ptr<storage::Store> store)
     : store_(std::move(store)) {}
 
-void StorageSessionStore::open_session(const SessionInfo& info) {
+void StorageSessionStore::open_session(const SessionStart& info) {
   storage::NewSession session;
   session.id = info.session_id;
   session.device_id = info.device_id;

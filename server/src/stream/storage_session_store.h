@@ -15,7 +15,7 @@ class StorageSessionStore final : public SessionStore {
  public:
   explicit StorageSessionStore(std::shared_ptr<storage::Store> store);
 
-  void open_session(const SessionInfo& info) override;
+  void open_session(const SessionStart& info) override;
   StoreResult append_frame(const FrameRecord& frame, CommitCallback committed) override;
   void close_session(const std::string& session_id, const SessionSummary& summary) override;
   void close_session_then(const std::string& session_id, const SessionSummary& summary,

@@ -302,7 +302,7 @@ TEST(SessionState, HostileTimeStampsDoNotOverflow) {
 
 TEST(InMemorySessionStore, KeepsEverySeqOnceAndCommitsInline) {
   InMemorySessionStore store(InMemorySessionStore::Options{true});
-  store.open_session(SessionInfo{"s", "d", 100, proto::Placement::foot, {}, 10, 0});
+  store.open_session(SessionStart{"s", "d", 100, proto::Placement::foot, {}, 10, 0});
   const auto samples = walk(20);
   std::vector<std::uint32_t> committed;
   for (std::uint32_t seq = 1; seq <= 2; ++seq) {
@@ -321,7 +321,7 @@ TEST(InMemorySessionStore, KeepsEverySeqOnceAndCommitsInline) {
   EXPECT_EQ(record.samples.size(), 20u);
   EXPECT_TRUE(record.closed);
   InMemorySessionStore counts_only;
-  counts_only.open_session(SessionInfo{"t", "d", 100, proto::Placement::foot, {}, 10, 0});
+  counts_only.open_session(SessionStart{"t", "d", 100, proto::Placement::foot, {}, 10, 0});
   counts_only.close_session("t", {});
   EXPECT_EQ(counts_only.session_count(), 0u) << "closed sessions are forgotten";
 }

@@ -87,7 +87,7 @@ class SessionState {
   proto::LiveMessage live_message() const;
   proto::EndedMessage ended_message() const;
   SessionSummary summary(bool ended_by_device) const;
-  SessionInfo info(std::int64_t started_unix_ms) const;
+  SessionStart info(std::int64_t started_unix_ms) const;
   const SessionParams& params() const { return params_; }
   std::uint64_t samples_applied() const { return samples_applied_; }
 

@@ -31,7 +31,9 @@
 
 namespace pdr::server {
 
-struct SessionInfo {
+/// What a session hands storage when it opens (from the hello). Not storage::SessionInfo, the
+/// stored row the REST API reads back.
+struct SessionStart {
   std::string session_id;
   std::string device_id;
   double sample_rate_hz = 0.0;
@@ -73,7 +75,7 @@ struct FrameRecord {
 class SessionStore {
  public:
   virtual ~SessionStore() = default;
-  virtual void open_session(const SessionInfo& info) = 0;
+  virtual void open_session(const SessionStart& info) = 0;
   /// Samples and estimates of one frame. Re-appending a frame after `busy` is safe: estimates
   /// already stored are recognised by time (poses) and index (steps).
   virtual StoreResult append_frame(const FrameRecord& frame, CommitCallback committed) = 0;
@@ -98,7 +100,7 @@ class InMemorySessionStore final : public SessionStore {
     bool keep_samples = false;  ///< tests: keep every sample; the server keeps only counts
   };
   struct Record {
-    SessionInfo info;
+    SessionStart info;
     std::vector<std::uint32_t> seqs;  ///< every seq appended, in order (only with keep_samples)
     std::vector<ImuSample> samples;   ///< only with keep_samples
     std::uint64_t sample_count = 0;
@@ -112,7 +114,7 @@ class InMemorySessionStore final : public SessionStore {
   InMemorySessionStore() : InMemorySessionStore(Options{}) {}
   explicit InMemorySessionStore(Options options) : options_(options) {}
 
-  void open_session(const SessionInfo& info) override;
+  void open_session(const SessionStart& info) override;
   StoreResult append_frame(const FrameRecord& frame, CommitCallback committed) override;
   void close_session(const std::string& session_id, const SessionSummary& summary) override;
 
