@@ -150,7 +150,7 @@ TEST_F(PdrTrackExe, PedometerLogCountsStepsAndStepScaleScalesTheDistance) {
   ASSERT_EQ(scaled.exit_code, 0) << scaled.err;
   // THEN the summary shows the truth and the steps; the scale multiplies only the distance
   static const std::regex kTail(
-      R"(truth_steps=32 truth_distance_m=29\.76 steps=(\d+) distance_m=(\d+\.\d+)\n$)");
+      R"(truth_steps=32 truth_distance_m=29\.76 (?:\S+ )*steps=(\d+) distance_m=(\d+\.\d+)\n$)");
   std::smatch a;
   std::smatch b;
   ASSERT_TRUE(std::regex_search(plain.err, a, kTail)) << plain.err;
