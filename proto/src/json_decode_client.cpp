@@ -134,6 +134,11 @@ std::optional<Error> read_estimator_options(const Json& object, Hello& hello) {
     }
     hello.output_rate_hz = rate.value();
   }
+  if (find(object, "ack_interval_ms") != nullptr) {
+    Result<std::int64_t> interval = read_integer(object, "ack_interval_ms", 0, kMaxAckIntervalMs);
+    if (!interval) return hello_error("ack_interval_ms must be an integer in 0 .. 10000 (0: an ack per frame)");
+    hello.ack_interval_ms = static_cast<std::uint32_t>(interval.value());
+  }
   if (find(object, "step_scale") != nullptr) {
     Result<double> scale = read_double(object, "step_scale");
     if (!scale || scale.value() < kMinStepScale || scale.value() > kMaxStepScale) {

@@ -92,7 +92,7 @@ Result<ServerMessage> decode_welcome(const Json& o) {
     if (e != nullptr) return *e;
   }
   w = {id.value(),        resumed.value(), resume_seq.value(),  device.value(), rate.value(),
-       placement.value(), mode.value(),    calibration.value(), output.value(), {}};
+       placement.value(), mode.value(),    calibration.value(), output.value(), {}, 0};
   if (const Json* limits = find(o, "limits"); limits != nullptr && limits->is_object()) {
     Result<std::int64_t> frame_bytes = read_integer(*limits, "max_frame_bytes", 0, INT64_MAX);
     Result<std::int64_t> samples = read_integer(*limits, "max_samples_per_frame", 0, INT64_MAX);
@@ -102,6 +102,12 @@ Result<ServerMessage> decode_welcome(const Json& o) {
     if (samples) w.limits.max_samples_per_frame = static_cast<std::size_t>(samples.value());
     if (idle) w.limits.idle_timeout_s = idle.value();
     if (linger) w.limits.linger_s = linger.value();
+  }
+  // Absent from servers that predate it: they ack every frame.
+  if (find(o, "ack_interval_ms") != nullptr) {
+    Result<std::uint32_t> interval = read_u32(o, "ack_interval_ms");
+    if (!interval) return interval.error();
+    w.ack_interval_ms = interval.value();
   }
   return ServerMessage{std::move(w)};
 }

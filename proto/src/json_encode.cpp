@@ -162,6 +162,10 @@ std::string encode_hello(const Hello& hello) {
     put_key(out, "output_rate_hz");
     put_double(out, *hello.output_rate_hz);
   }
+  if (hello.ack_interval_ms) {
+    put_key(out, "ack_interval_ms");
+    put_uint(out, *hello.ack_interval_ms);
+  }
   if (hello.step_scale) {
     put_key(out, "step_scale");
     put_double(out, *hello.step_scale);
@@ -231,7 +235,10 @@ std::string encode_welcome(const Welcome& w) {
   put_double(out, w.limits.idle_timeout_s);
   put_key(out, "linger_s");
   put_double(out, w.limits.linger_s);
-  out += "}}";
+  out += '}';
+  put_key(out, "ack_interval_ms");
+  put_uint(out, w.ack_interval_ms);
+  out += '}';
   return out;
 }
 

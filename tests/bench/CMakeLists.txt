@@ -23,3 +23,6 @@ option(PDR_BUILD_REST_BENCH "Build tests/bench/rest (REST query benchmark agains
 if(PDR_BUILD_REST_BENCH AND TARGET pdr-server AND TARGET pdr::wsclient AND TARGET pdr::sim)
   add_subdirectory(rest)
 endif()
+
+# The transport floor beside pdr-server (tests/bench/session_cost.sh).
+add_subdirectory(sink)

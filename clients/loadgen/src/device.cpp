@@ -15,6 +15,7 @@ namespace pdr::loadgen {
 namespace {
 
 thread_local LatencyHistogram* t_histogram = nullptr;
+thread_local LatencyHistogram* t_ack_histogram = nullptr;
 
 // A device may get ahead of a slow server by this many frames before send() refuses.
 constexpr std::size_t kMaxQueuedFrames = 256;
@@ -36,12 +37,16 @@ std::string hello_text(const LoadPlan& plan, std::uint32_t index) {
   hello.sample_rate_hz = plan.rate_hz;
   hello.encoding = plan.binary ? proto::Encoding::binary : proto::Encoding::json;
   if (plan.output_rate_hz >= 0.0) hello.output_rate_hz = plan.output_rate_hz;
+  if (plan.ack_interval_ms >= 0) hello.ack_interval_ms = static_cast<std::uint32_t>(plan.ack_interval_ms);
   return proto::encode_hello(hello);
 }
 
 }  // namespace
 
-void set_thread_histogram(LatencyHistogram* histogram) { t_histogram = histogram; }
+void set_thread_histograms(LatencyHistogram* to_pose, LatencyHistogram* to_ack) {
+  t_histogram = to_pose;
+  t_ack_histogram = to_ack;
+}
 
 Device::Device(boost::asio::io_context& io, Pacer& pacer, const LoadPlan& plan,
                std::uint32_t index)
@@ -108,10 +113,22 @@ void Device::on_text(std::string_view payload) {
 void Device::on_ack(std::uint32_t seq) {
   plan_.counters->acks_received.fetch_add(1, std::memory_order_relaxed);
   if (seq <= acked_seq_) return;
+  record_ack_latency(seq);
   plan_.counters->samples_acked.fetch_add(std::uint64_t{seq - acked_seq_} * plan_.batch,
                                           std::memory_order_relaxed);
   acked_seq_ = seq;
   if (!streaming_) maybe_end();
+}
+
+// Every frame this ack newly covers waited from its send until now (with coalesced acks, the
+// oldest of them the longest).
+void Device::record_ack_latency(std::uint32_t seq) {
+  if (!t_ack_histogram || !plan_.measuring->load(std::memory_order_relaxed)) return;
+  if (seq > last_sent_seq_ || last_sent_seq_ - acked_seq_ >= kSendTimeRing) return;
+  const Clock::time_point now = Clock::now();
+  for (std::uint32_t covered = acked_seq_ + 1; covered <= seq; ++covered) {
+    t_ack_histogram->record(now - Clock::time_point(Clock::duration(sent_at_[covered % kSendTimeRing])));
+  }
 }
 
 void Device::on_poses(std::uint32_t seq, std::uint32_t count) {

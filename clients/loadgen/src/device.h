@@ -37,6 +37,7 @@ struct LoadPlan {
   bool idle = false;                ///< open the session, send no frames
   std::string token;
   double output_rate_hz = -1.0;     ///< < 0: not in the hello
+  std::int64_t ack_interval_ms = -1;  ///< < 0: not in the hello
   std::chrono::nanoseconds stream_duration{};
   std::chrono::steady_clock::time_point drain_deadline;  ///< give up waiting for acks
   Counters* counters = nullptr;
@@ -44,8 +45,9 @@ struct LoadPlan {
   std::atomic<std::uint64_t>* finished = nullptr;  ///< devices done, whatever the outcome
 };
 
-/// Where the calling I/O thread records latencies (each thread owns one histogram).
-void set_thread_histogram(LatencyHistogram* histogram);
+/// Where the calling I/O thread records latencies (each thread owns its histograms): frame
+/// sent to its first pose, and frame sent to the ack that covers it.
+void set_thread_histograms(LatencyHistogram* to_pose, LatencyHistogram* to_ack);
 
 class Device {
  public:
@@ -66,6 +68,7 @@ class Device {
   void on_text(std::string_view payload);
   void on_ack(std::uint32_t seq);
   void on_poses(std::uint32_t seq, std::uint32_t count);
+  void record_ack_latency(std::uint32_t seq);
   void on_closed(const wsclient::CloseInfo& info);
   void send_frame();
   void maybe_end();

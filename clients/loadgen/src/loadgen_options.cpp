@@ -3,6 +3,7 @@
 
 #include "pdr/cli/arguments.h"
 #include "pdr/loadgen/loadgen.h"
+#include "pdr/proto/stream_messages.h"
 
 namespace pdr::loadgen {
 
@@ -27,6 +28,8 @@ constexpr std::string_view kUsage =
     "  --ramp-s S               open the sessions evenly over S seconds (default N/1000)\n"
     "  --drain-s S              wait up to S seconds for the last acks (default 15)\n"
     "  --output-rate-hz HZ      pose rate asked in the hello (default: the server's)\n"
+    "  --ack-interval-ms MS     ask for cumulative acks at most every MS ms (0 .. 10000;\n"
+    "                           default: not asked, the server acks every frame)\n"
     "  -h, --help               show this help\n"
     "\n"
     "Exit status: 0 all sessions clean, 1 errors or unacknowledged samples, 2 bad options.\n";
@@ -38,6 +41,12 @@ std::uint32_t parse_count(std::string_view name, std::string_view value) {
   const std::optional<std::uint32_t> count = cli::parse_uint32(value);
   if (!count || *count == 0) bad_value(name, "a positive integer", value);
   return *count;
+}
+
+std::int64_t parse_interval_ms(std::string_view name, std::string_view value) {
+  const std::optional<std::uint32_t> ms = cli::parse_uint32(value);
+  if (!ms || *ms > proto::kMaxAckIntervalMs) bad_value(name, "an integer in 0 .. 10000", value);
+  return *ms;
 }
 
 // False when `name` is not an option that takes a value.
@@ -52,6 +61,7 @@ bool apply(LoadOptions& options, std::string_view name, std::string_view value) 
   else if (name == "--ramp-s") options.ramp_s = parse_number(name, value, 0.0);
   else if (name == "--drain-s") options.drain_s = parse_number(name, value, 0.0);
   else if (name == "--output-rate-hz") options.output_rate_hz = parse_number(name, value, 0.0);
+  else if (name == "--ack-interval-ms") options.ack_interval_ms = parse_interval_ms(name, value);
   else if (name == "--encoding") {
     if (value != "json" && value != "binary") bad_value(name, "json or binary", value);
     options.encoding = value == "json" ? Encoding::json : Encoding::binary;

@@ -55,6 +55,7 @@ LoadPlan make_plan(const LoadOptions& options) {
   plan.idle = options.idle;
   plan.token = options.token;
   plan.output_rate_hz = options.output_rate_hz;
+  plan.ack_interval_ms = options.ack_interval_ms;
   plan.stream_duration = to_duration(options.duration_s);
   return plan;
 }
@@ -155,7 +156,7 @@ void print_rates(std::ostream& out, const LoadOptions& options, const RunState& 
 }
 
 void print_report(std::ostream& out, const LoadOptions& options, const RunState& state,
-                  const LatencyHistogram& latency) {
+                  const LatencyHistogram& latency, const LatencyHistogram& ack_latency) {
   const Counters& c = state.counters;
   std::ostringstream report;
   report << std::fixed << std::setprecision(2);
@@ -175,7 +176,11 @@ void print_report(std::ostream& out, const LoadOptions& options, const RunState&
          << "latency_ms_p50=" << latency.quantile_ms(0.50)
          << " latency_ms_p90=" << latency.quantile_ms(0.90)
          << " latency_ms_p99=" << latency.quantile_ms(0.99) << " latency_ms_max=" << latency.max_ms()
-         << " latency_samples=" << latency.count() << '\n';
+         << " latency_samples=" << latency.count() << '\n'
+         << "ack_latency_ms_p50=" << ack_latency.quantile_ms(0.50)
+         << " ack_latency_ms_p99=" << ack_latency.quantile_ms(0.99)
+         << " ack_latency_ms_max=" << ack_latency.max_ms()
+         << " ack_latency_samples=" << ack_latency.count() << '\n';
   out << report.str() << std::flush;
 }
 
@@ -210,6 +215,7 @@ int load(const LoadOptions& options, std::ostream& out, std::ostream& err) {
     pacers.push_back(std::make_unique<Pacer>(ios.back()->get_executor(), kPacingTick));
   }
   std::vector<LatencyHistogram> histograms(options.threads);
+  std::vector<LatencyHistogram> ack_histograms(options.threads);
   std::vector<std::unique_ptr<Device>> devices;
   devices.reserve(options.sessions);
   for (std::uint32_t i = 0; i < options.sessions; ++i) {
@@ -218,8 +224,8 @@ int load(const LoadOptions& options, std::ostream& out, std::ostream& err) {
   }
   std::vector<std::thread> threads;
   for (std::uint32_t i = 0; i < options.threads; ++i) {
-    threads.emplace_back([io = ios[i].get(), histogram = &histograms[i]] {
-      set_thread_histogram(histogram);
+    threads.emplace_back([io = ios[i].get(), histogram = &histograms[i], acks = &ack_histograms[i]] {
+      set_thread_histograms(histogram, acks);
       io->run();
     });
   }
@@ -230,8 +236,10 @@ int load(const LoadOptions& options, std::ostream& out, std::ostream& err) {
   for (std::thread& thread : threads) thread.join();
 
   LatencyHistogram latency;
+  LatencyHistogram ack_latency;
   for (const LatencyHistogram& histogram : histograms) latency.merge(histogram);
-  print_report(out, options, state, latency);
+  for (const LatencyHistogram& histogram : ack_histograms) ack_latency.merge(histogram);
+  print_report(out, options, state, latency, ack_latency);
   return clean(options, state) ? kExitOk : kExitFailed;
 }
 

@@ -24,6 +24,9 @@ constexpr std::string_view kUsage =
     "  --output FILE            write the received trajectory as CSV (pdr-track's columns)\n"
     "  --output-rate-hz HZ      pose rate to ask for (0 = every sample; default 0 with\n"
     "                           --output, else the server's default)\n"
+    "  --ack-interval-ms MS     ask for cumulative acks at most every MS ms (0 .. 10000;\n"
+    "                           default: not asked, an ack per frame); keep --max-in-flight\n"
+    "                           above the frames sent in MS\n"
     "  --mode ekf|seed          estimator mode (default ekf)\n"
     "  --calibration on|off     stationary calibration (default on)\n"
     "  --placement foot|handheld  foot-mounted IMU (default) or phone in the hand\n"
@@ -41,7 +44,7 @@ bool takes_value(std::string_view name) {
   for (std::string_view known :
        {"--server", "--token", "--encoding", "--speed", "--batch", "--device", "--output",
         "--output-rate-hz", "--mode", "--calibration", "--sample-rate-hz", "--max-in-flight",
-        "--reconnect-s", "--drop-after", "--placement", "--step-scale"}) {
+        "--reconnect-s", "--drop-after", "--placement", "--step-scale", "--ack-interval-ms"}) {
     if (name == known) return true;
   }
   return false;
@@ -79,6 +82,10 @@ void apply_stream_option(ReplayOptions& options, std::string_view name, std::str
     options.reconnect_window_s = parse_number(name, value, 0.0);
   } else if (name == "--drop-after") {
     options.drop_after_frames = parse_count(name, value, 1);
+  } else if (name == "--ack-interval-ms") {
+    const std::uint32_t ms = parse_count(name, value, 0);
+    if (ms > proto::kMaxAckIntervalMs) bad_value(name, "an integer in 0 .. 10000", value);
+    options.ack_interval_ms = ms;
   }
 }
 

@@ -40,6 +40,7 @@ StreamSettings stream_settings(const ReplayOptions& options,
       options.placement == Placement::handheld ? proto::Placement::handheld : proto::Placement::foot;
   settings.hello.step_scale = options.step_scale;
   settings.hello.output_rate_hz = options.output_rate_hz;
+  settings.hello.ack_interval_ms = options.ack_interval_ms;
   if (!options.output_rate_hz && options.output_path) settings.hello.output_rate_hz = 0.0;
   settings.encoding =
       options.encoding == Encoding::json ? proto::Encoding::json : proto::Encoding::binary;

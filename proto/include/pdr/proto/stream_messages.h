@@ -126,6 +126,8 @@ inline constexpr double kStandardGravityMps2 = 9.80665;
 inline constexpr double kMinSampleRateHz = 1.0;
 inline constexpr double kMaxSampleRateHz = 10000.0;
 inline constexpr double kMaxOutputRateHz = 1000.0;
+/// Longest ack interval a hello may ask for, ms (well inside the idle timeout's pings).
+inline constexpr std::uint32_t kMaxAckIntervalMs = 10'000;
 /// A walker's steps against the model's: children to tall runners, not arbitrary numbers.
 inline constexpr double kMinStepScale = 0.3;
 inline constexpr double kMaxStepScale = 3.0;
@@ -148,6 +150,9 @@ struct Hello {
   bool calibration = true;
   std::optional<double> output_rate_hz;   ///< 0 = every sample; absent: the server's default
   std::optional<double> step_scale;       ///< handheld: per-user factor on step lengths (1 = none)
+  /// Cumulative acks (and the estimates before them) at most this often, ms; absent or 0: an
+  /// ack for every frame (what clients that do not ask get).
+  std::optional<std::uint32_t> ack_interval_ms;
   std::optional<Encoding> encoding;       ///< informational
   std::optional<std::string> session_id;  ///< resume
 };
@@ -187,6 +192,7 @@ struct Welcome {
   CalibrationStatus calibration = CalibrationStatus::waiting;
   double output_rate_hz = 0.0;  ///< effective; 0 = every sample
   Limits limits;
+  std::uint32_t ack_interval_ms = 0;  ///< effective; 0 = an ack for every frame
 };
 
 struct Ack {

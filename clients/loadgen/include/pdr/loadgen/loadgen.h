@@ -2,7 +2,7 @@
 // real time, all on one or two threads of asynchronous I/O (no thread per connection).
 //   pdr-loadgen [OPTIONS]
 // Prints, as `key=value` lines on `out`: samples/s sent and accepted, acks, unacknowledged
-// samples at the end, errors by code, and sample-to-pose latency percentiles.
+// samples at the end, errors by code, and frame-to-pose and frame-to-ack latency percentiles.
 #pragma once
 
 #include <cstdint>
@@ -36,6 +36,8 @@ struct LoadOptions {
   double ramp_s = -1.0;              ///< --ramp-s to open all sessions; < 0: sessions / 1000
   double drain_s = 15.0;             ///< --drain-s to wait for the last acks, s
   double output_rate_hz = -1.0;      ///< --output-rate-hz asked in the hello; < 0: server's
+  /// --ack-interval-ms asked in the hello (cumulative acks at most this often); < 0: not asked
+  std::int64_t ack_interval_ms = -1;
   bool help = false;
 };
 

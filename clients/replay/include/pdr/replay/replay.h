@@ -36,6 +36,8 @@ struct ReplayOptions {
   std::optional<std::string> output_path;   ///< --output FILE
   /// --output-rate-hz HZ; absent: 0 (every pose) with --output, else the server's default.
   std::optional<double> output_rate_hz;
+  /// --ack-interval-ms MS: cumulative acks at most this often; absent: an ack per frame.
+  std::optional<std::uint32_t> ack_interval_ms;
   Mode mode = Mode::ekf;                 ///< --mode ekf|seed (as pdr-track)
   bool calibration = true;               ///< --calibration on|off (as pdr-track)
   Placement placement = Placement::foot;  ///< --placement foot|handheld (as pdr-track)
