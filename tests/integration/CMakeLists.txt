@@ -19,7 +19,8 @@ if(TARGET pdr-server)
     trajectory_compare.cpp
     phone_test.cpp
     rest_test.cpp
-    durability_test.cpp)
+    durability_test.cpp
+    ack_interval_test.cpp)
 endif()
 add_executable(pdr_integration_tests ${integration_sources})
 target_include_directories(pdr_integration_tests PRIVATE ../support)

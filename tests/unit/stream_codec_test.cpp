@@ -355,6 +355,7 @@ TEST(Hello, EncodeDecodeRoundTrip) {
   hello.output_rate_hz = 0.0;
   hello.encoding = Encoding::binary;
   hello.session_id = "abc123";
+  hello.ack_interval_ms = 250;
   Result<ClientMessage> decoded = decode_client_text(encode_hello(hello), {});
   ASSERT_TRUE(decoded.ok()) << decoded.error().message;
   const Hello& back = std::get<Hello>(decoded.value());
@@ -368,6 +369,21 @@ TEST(Hello, EncodeDecodeRoundTrip) {
   EXPECT_EQ(back.output_rate_hz, 0.0);
   EXPECT_EQ(back.encoding, Encoding::binary);
   EXPECT_EQ(back.session_id, "abc123");
+  EXPECT_EQ(back.ack_interval_ms, 250u);
+}
+
+TEST(Hello, AckIntervalIsOptionalAndBounded) {
+  // Absent: the old behaviour (an ack per frame), and the encoder leaves it out too.
+  Result<ClientMessage> plain = decode_client_text(kHello, {});
+  ASSERT_TRUE(plain.ok());
+  EXPECT_FALSE(std::get<Hello>(plain.value()).ack_interval_ms.has_value());
+  EXPECT_EQ(encode_hello(Hello{}).find("ack_interval_ms"), std::string::npos);
+  Result<ClientMessage> zero = decode_client_text(hello_with(R"("ack_interval_ms":0)"), {});
+  ASSERT_TRUE(zero.ok());
+  EXPECT_EQ(std::get<Hello>(zero.value()).ack_interval_ms, 0u);
+  for (const char* bad : {"-1", "10001", "2.5", "\"250\"", "null"}) {
+    EXPECT_EQ(client_error(hello_with(std::string(R"("ack_interval_ms":)") + bad)), ErrorCode::bad_hello) << bad;
+  }
 }
 
 TEST(Hello, EachBadFieldHasItsCode) {
@@ -496,6 +512,7 @@ TEST(ServerMessages, WelcomeRoundTrip) {
   w.output_rate_hz = 10;
   w.limits.max_frame_bytes = 1234;
   w.limits.linger_s = 5;
+  w.ack_interval_ms = 250;
   const auto back = decode_as<Welcome>(encode_welcome(w));
   EXPECT_EQ(back.session_id, "abc");
   EXPECT_TRUE(back.resumed);
@@ -504,6 +521,11 @@ TEST(ServerMessages, WelcomeRoundTrip) {
   EXPECT_EQ(back.calibration, CalibrationStatus::calibrated);
   EXPECT_EQ(back.limits.max_frame_bytes, 1234u);
   EXPECT_EQ(back.limits.linger_s, 5.0);
+  EXPECT_EQ(back.ack_interval_ms, 250u);
+  // A welcome from a server that predates the field: an ack per frame.
+  std::string old = encode_welcome(w);
+  old.erase(old.find(R"(,"ack_interval_ms")"), std::string(R"(,"ack_interval_ms":250)").size());
+  EXPECT_EQ(decode_as<Welcome>(old).ack_interval_ms, 0u);
 }
 
 TEST(ServerMessages, AckStepCalibrationEndedLiveRoundTrip) {
