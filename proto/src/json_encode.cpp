@@ -256,7 +256,9 @@ std::string encode_ack(std::uint32_t seq) {
 
 std::string encode_poses(std::uint32_t seq, std::span<const Pose> poses) {
   std::string out;
-  out.reserve(40 + poses.size() * 200);
+  // A pose row is at most ~275 characters (t_us, ten shortest round-trip doubles of up to 24
+  // characters, stance, commas): one allocation for the message, not a regrowth per pose.
+  out.reserve(48 + poses.size() * 280);
   out += "{\"type\":\"poses\",\"seq\":";
   put_uint(out, seq);
   out += ",\"poses\":[";

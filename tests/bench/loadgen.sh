@@ -8,6 +8,7 @@
 # Each scenario runs RUNS times against a fresh server; the medians are printed. A run is
 # "sustained" when every session opened and ended, nothing was refused or left unacknowledged,
 # no error came back, and the accepted rate is within 1 % of sessions x 100 Hz.
+# p50/p99/max: frame sent to its first pose; ack_p99: frame sent to the ack that covers it.
 # Memory: pdr-server's resident set before the sessions and while MEMORY_SESSIONS are open,
 # idle (hello only, no frames) and active (streaming binary frames), per session.
 set -euo pipefail
@@ -26,7 +27,7 @@ bench_init loadgen.sh "$build_dir" pdr-bench
 # run_scenario NAME SESSIONS ENCODING: RUNS runs, then one line of medians.
 run_scenario() {
   local name=$1 sessions=$2 encoding=$3
-  local accepted=() sent=() unacked=() p50=() p99=() pmax=() sustained=0 errors="" clean=0
+  local accepted=() sent=() unacked=() p50=() p99=() pmax=() ack99=() sustained=0 errors="" clean=0
   for run in $(seq 1 "$runs"); do
     start_server
     local report=$work/$name-$run.txt
@@ -45,14 +46,15 @@ run_scenario() {
     p50+=("$(value latency_ms_p50 "$report")")
     p99+=("$(value latency_ms_p99 "$report")")
     pmax+=("$(value latency_ms_max "$report")")
+    ack99+=("$(value ack_latency_ms_p99 "$report")")
     local run_errors
     run_errors=$(value errors "$report")
     [[ $run_errors == none ]] || errors="$errors run$run:$run_errors"
   done
-  printf '%-22s sessions=%-6s sustained=%s/%s sent/s=%-9s accepted/s=%-9s unacked=%-6s p50_ms=%-7s p99_ms=%-7s max_ms=%-7s errors=%s\n' \
+  printf '%-22s sessions=%-6s sustained=%s/%s sent/s=%-9s accepted/s=%-9s unacked=%-6s p50_ms=%-7s p99_ms=%-7s max_ms=%-7s ack_p99_ms=%-7s errors=%s\n' \
     "$name" "$sessions" "$sustained" "$runs" "$(median "${sent[@]}")" "$(median "${accepted[@]}")" \
     "$(median "${unacked[@]}")" "$(median "${p50[@]}")" "$(median "${p99[@]}")" \
-    "$(median "${pmax[@]}")" "${errors:-none}"
+    "$(median "${pmax[@]}")" "$(median "${ack99[@]}")" "${errors:-none}"
 }
 
 # rss_kib PID: resident set size of a process, KiB.
@@ -86,7 +88,7 @@ memory_scenario() {
     "$name" "$sessions" "$(median "${base[@]}")" "$(median "${loaded[@]}")" "$(median "${per_session[@]}")"
 }
 
-echo "pdr load figures: ${runs} runs of ${duration_s} s each, medians; 100 Hz, 10 samples/frame"
+echo "pdr load figures: ${runs} runs of ${duration_s} s each, medians; 100 Hz, 10 samples/frame unless LOADGEN_ARGS has --batch (${LOADGEN_ARGS:-no extra flags})"
 echo "machine: $(nproc) cores, $(uname -r); reports in $work until exit"
 for sessions in $binary_sessions; do run_scenario "binary" "$sessions" binary; done
 for sessions in $json_sessions; do run_scenario "json" "$sessions" json; done

@@ -59,9 +59,10 @@ std::optional<Pose> Session::latest_pose() const {
   return latest_pose_;
 }
 
-void Session::attach(std::weak_ptr<DeviceLink> link, std::uint64_t epoch, bool resumed) {
-  post([self = shared_from_this(), link = std::move(link), epoch, resumed] {
-    self->do_attach(link, epoch, resumed);
+void Session::attach(std::weak_ptr<DeviceLink> link, std::uint64_t epoch, bool resumed,
+                     std::uint32_t ack_interval_ms) {
+  post([self = shared_from_this(), link = std::move(link), epoch, resumed, ack_interval_ms] {
+    self->do_attach(link, epoch, resumed, ack_interval_ms);
   });
 }
 
@@ -123,7 +124,8 @@ void Session::shutdown() {
 
 // ---- on the strand ---------------------------------------------------------------------------
 
-void Session::do_attach(const std::weak_ptr<DeviceLink>& link, std::uint64_t epoch, bool resumed) {
+void Session::do_attach(const std::weak_ptr<DeviceLink>& link, std::uint64_t epoch, bool resumed,
+                        std::uint32_t ack_interval_ms) {
   const auto device = link.lock();
   if (!device) return;
   if (phase_ != Phase::open) {
@@ -154,8 +156,9 @@ void Session::do_attach(const std::weak_ptr<DeviceLink>& link, std::uint64_t epo
   set_gauge(Gauge::active);
   Delivery welcome;
   welcome.attached = true;
-  welcome.messages.push_back(
-      count(SentType::welcome, proto::encode_welcome(state_.welcome(resumed, wire_limits(context_.config)))));
+  proto::Welcome wire = state_.welcome(resumed, wire_limits(context_.config));
+  wire.ack_interval_ms = ack_interval_ms;
+  welcome.messages.push_back(count(SentType::welcome, proto::encode_welcome(wire)));
   device->deliver(std::move(welcome));
 }
 

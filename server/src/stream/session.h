@@ -70,8 +70,10 @@ class Session : public std::enable_shared_from_this<Session> {
   SessionState::FrameOutput restore(std::uint32_t last_seq, std::vector<ImuSample> samples);
   /// The latest pose (thread-safe snapshot), if any.
   std::optional<Pose> latest_pose() const;
-  /// A device connection (new, or resuming with `resumed`) wants this session.
-  void attach(std::weak_ptr<DeviceLink> link, std::uint64_t epoch, bool resumed);
+  /// A device connection (new, or resuming with `resumed`) wants this session; its welcome
+  /// names the connection's ack interval (0: an ack per frame).
+  void attach(std::weak_ptr<DeviceLink> link, std::uint64_t epoch, bool resumed,
+              std::uint32_t ack_interval_ms = 0);
   void submit(std::uint64_t epoch, proto::SampleBatch batch, proto::Encoding encoding);
   void end(std::uint64_t epoch);
   /// The connection with `epoch` must close (bad input): `closing` (its error message and close)
@@ -93,7 +95,8 @@ class Session : public std::enable_shared_from_this<Session> {
     asio::post(strand_, std::forward<Handler>(handler));
   }
 
-  void do_attach(const std::weak_ptr<DeviceLink>& link, std::uint64_t epoch, bool resumed);
+  void do_attach(const std::weak_ptr<DeviceLink>& link, std::uint64_t epoch, bool resumed,
+                 std::uint32_t ack_interval_ms);
   void do_submit(std::uint64_t epoch, proto::SampleBatch& batch, proto::Encoding encoding);
   void publish(SessionState::FrameOutput& out, Delivery& delivery);
   void store_frame(SessionState::FrameOutput& out, Delivery& delivery);

@@ -98,6 +98,7 @@ void SessionState::convert_units(std::vector<ImuSample>& samples) const {
 }
 
 void SessionState::run_estimator(FrameOutput& out) {
+  out.poses.reserve(poses_at_most(out.samples.size()));  // one allocation, not one per doubling
   std::size_t nonfinite = 0;
   std::size_t out_of_range = 0;
   std::size_t backwards = 0;
@@ -152,6 +153,14 @@ void SessionState::run_estimator(FrameOutput& out) {
     out.warnings.push_back({proto::ErrorCode::time_gap,
                             count_text(gaps, "after a time gap too long to integrate across")});
   }
+}
+
+// Poses `samples` can select at the output rate: one per new 1/rate interval, at the nominal
+// sample rate, plus one for a frame that straddles an interval edge.
+std::size_t SessionState::poses_at_most(std::size_t samples) const {
+  if (params_.output_rate_hz <= 0.0 || params_.sample_rate_hz <= 0.0) return samples;
+  const double intervals = static_cast<double>(samples) * params_.output_rate_hz / params_.sample_rate_hz;
+  return std::min(samples, static_cast<std::size_t>(intervals) + 2);
 }
 
 // A pose is selected when its device time enters a new 1/rate interval counted from the

@@ -59,7 +59,9 @@ void StorageSessionStore::open_session(const SessionInfo& info) {
 }
 
 StoreResult StorageSessionStore::append_frame(const FrameRecord& frame, CommitCallback committed) {
-  const std::string id(frame.session_id);
+  // The id is copied once per item queued (the store takes it by value); the last item, the
+  // samples, takes this one.
+  std::string id(frame.session_id);
   if (frame.clock_offset_us || frame.calibration) {
     storage::SessionUpdate update;
     update.clock_offset_us = frame.clock_offset_us;
@@ -80,7 +82,7 @@ StoreResult StorageSessionStore::append_frame(const FrameRecord& frame, CommitCa
     }
   }
   std::vector<ImuSample> samples(frame.samples.begin(), frame.samples.end());
-  const auto ec = store_->append_samples(id, frame.seq, std::move(samples),
+  const auto ec = store_->append_samples(std::move(id), frame.seq, std::move(samples),
                                          [committed = std::move(committed)](std::error_code result) {
                                            committed(commit_of(result));
                                          });

@@ -95,6 +95,7 @@ class SessionState {
   void convert_units(std::vector<ImuSample>& samples) const;
   void run_estimator(FrameOutput& out);
   bool select(const Pose& pose);
+  std::size_t poses_at_most(std::size_t samples) const;
   void check_rate(FrameOutput& out);
 
   SessionParams params_;
