@@ -162,6 +162,10 @@ std::string encode_hello(const Hello& hello) {
     put_key(out, "output_rate_hz");
     put_double(out, *hello.output_rate_hz);
   }
+  if (hello.ack_interval_ms) {
+    put_key(out, "ack_interval_ms");
+    put_uint(out, *hello.ack_interval_ms);
+  }
   if (hello.step_scale) {
     put_key(out, "step_scale");
     put_double(out, *hello.step_scale);
@@ -235,7 +239,10 @@ std::string encode_welcome(const Welcome& w) {
   put_double(out, w.limits.idle_timeout_s);
   put_key(out, "linger_s");
   put_double(out, w.limits.linger_s);
-  out += "}}";
+  out += '}';
+  put_key(out, "ack_interval_ms");
+  put_uint(out, w.ack_interval_ms);
+  out += '}';
   return out;
 }
 
@@ -253,7 +260,9 @@ std::string encode_ack(std::uint32_t seq) {
 
 std::string encode_poses(std::uint32_t seq, std::span<const Pose> poses) {
   std::string out;
-  out.reserve(40 + poses.size() * 200);
+  // A pose row is at most ~275 characters (t_us, ten shortest round-trip doubles of up to 24
+  // characters, stance, commas): one allocation for the message, not a regrowth per pose.
+  out.reserve(48 + poses.size() * 280);
   out += "{\"type\":\"poses\",\"seq\":";
   put_uint(out, seq);
   out += ",\"poses\":[";
