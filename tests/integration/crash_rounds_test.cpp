@@ -21,7 +21,6 @@
 #include <random>
 #include <thread>
 
-#include "pdr/proto/recording_csv.h"
 #include "pdr/sim/foot_walk.h"
 #include "protocol_client.h"
 #include "rest_support.h"
@@ -52,17 +51,6 @@ std::vector<ImuSample> crash_walk(int variant, std::uint64_t rounds) {
 double distance_m(const Vec3& a, const Vec3& b) { return std::hypot(a.x - b.x, a.y - b.y, a.z - b.z); }
 
 std::uint32_t frame_count(std::size_t samples) { return static_cast<std::uint32_t>((samples + kBatch - 1) / kBatch); }
-
-std::vector<ImuSample> stored_samples(HttpClient& client, const std::string& id) {
-  const HttpResponse raw = client.get("/v1/sessions/" + id + "/raw");
-  if (raw.status != 200) return {};
-  // A session killed before its first chunk committed has a header and no rows.
-  if (std::count(raw.body.begin(), raw.body.end(), '\n') <= 1) return {};
-  std::vector<ImuSample> samples = proto::parse_recording_csv(raw.body).samples;
-  const std::int64_t t0_us = std::stoll(raw.header("x-pdr-t0-us"));
-  for (ImuSample& sample : samples) sample.t_us += t0_us;
-  return samples;
-}
 
 // One device's life across the rounds: its session id once welcomed, the highest ack it saw.
 struct Stream {

@@ -8,7 +8,6 @@
 #include <chrono>
 #include <thread>
 
-#include "pdr/proto/recording_csv.h"
 #include "pdr/sim/foot_walk.h"
 #include "protocol_client.h"
 #include "rest_support.h"
@@ -19,15 +18,6 @@ namespace {
 constexpr std::size_t kBatch = 10;
 
 std::uint32_t frame_count(std::size_t samples) { return static_cast<std::uint32_t>((samples + kBatch - 1) / kBatch); }
-
-std::vector<ImuSample> raw_samples(HttpClient& client, const std::string& id) {
-  const HttpResponse raw = client.get("/v1/sessions/" + id + "/raw");
-  if (raw.status != 200) return {};
-  std::vector<ImuSample> samples = proto::parse_recording_csv(raw.body).samples;
-  const std::int64_t t0_us = std::stoll(raw.header("x-pdr-t0-us"));
-  for (ImuSample& sample : samples) sample.t_us += t0_us;
-  return samples;
-}
 
 TEST(Durability, KillNineMidStreamLosesNothingAcknowledgedAndResumesIdentically) {
   // GIVEN a device streaming into a server that is killed with frames in flight
@@ -62,7 +52,7 @@ TEST(Durability, KillNineMidStreamLosesNothingAcknowledgedAndResumesIdentically)
   HttpClient reader(second.port(), reader_token);
   const auto stored = reader.get("/v1/sessions/" + session_id).json();
   EXPECT_EQ(stored["status"], "interrupted");
-  const std::vector<ImuSample> kept = raw_samples(reader, session_id);
+  const std::vector<ImuSample> kept = stored_samples(reader, session_id);
   EXPECT_GE(kept.size(), std::size_t{acked_before_kill} * kBatch) << "every acknowledged sample is stored";
 
   // ... and the device resumes its session and sends the rest
@@ -79,7 +69,7 @@ TEST(Durability, KillNineMidStreamLosesNothingAcknowledgedAndResumesIdentically)
   ASSERT_TRUE(resumed.end_session());
 
   // THEN every sample is stored once and the trajectory is the uninterrupted one
-  const std::vector<ImuSample> all = raw_samples(reader, session_id);
+  const std::vector<ImuSample> all = stored_samples(reader, session_id);
   ASSERT_EQ(all.size(), samples.size());
   for (std::size_t i = 0; i < all.size(); ++i) {
     ASSERT_EQ(all[i].t_us, samples[i].t_us) << i;
@@ -124,7 +114,7 @@ TEST(Durability, FramesCommittedTogetherAreAcknowledgedByOneAckThatCoversThemAll
   EXPECT_EQ(device.acks() - acks_before, 1u);
   const std::string reader_token = cli_token(data.path(), "read");
   HttpClient reader(server.port(), reader_token);
-  EXPECT_EQ(raw_samples(reader, welcome->session_id).size(), std::size_t{kSettled + kFrames} * kBatch);
+  EXPECT_EQ(stored_samples(reader, welcome->session_id).size(), std::size_t{kSettled + kFrames} * kBatch);
 }
 
 TEST(Durability, AFullDatabaseRefusesIngestWithAStableCodeAndKeepsServingReads) {
@@ -152,7 +142,7 @@ TEST(Durability, AFullDatabaseRefusesIngestWithAStableCodeAndKeepsServingReads) 
   EXPECT_EQ(ready.json()["database"], "disk_full");
   HttpClient reader(server.port(), ServerProcess::kToken);
   EXPECT_EQ(reader.get("/v1/sessions/" + welcome->session_id).status, 200u);
-  EXPECT_GE(raw_samples(reader, welcome->session_id).size(), std::size_t{device.acked_seq()} * kBatch);
+  EXPECT_GE(stored_samples(reader, welcome->session_id).size(), std::size_t{device.acked_seq()} * kBatch);
   TestDevice late(server.port());
   EXPECT_FALSE(late.open(make_hello("full-late", 10.0)));
   ASSERT_FALSE(late.errors().empty());
@@ -177,7 +167,7 @@ TEST(Durability, AReadOnlyDatabaseServesReadsAndRefusesIngest) {
   EXPECT_EQ(ready.json()["database"], "read_only");
   HttpClient reader(server.port(), ServerProcess::kToken);
   EXPECT_EQ(reader.get("/v1/sessions/" + session_id + "/trajectory").status, 200u);
-  EXPECT_EQ(raw_samples(reader, session_id).size(), 300u);
+  EXPECT_EQ(stored_samples(reader, session_id).size(), 300u);
   TestDevice device(server.port());
   EXPECT_FALSE(device.open(make_hello("ro-late", 10.0)));
   ASSERT_FALSE(device.errors().empty());

@@ -11,7 +11,6 @@
 #include <fstream>
 #include <thread>
 
-#include "pdr/proto/recording_csv.h"
 #include "pdr/sim/foot_walk.h"
 #include "protocol_client.h"
 #include "rest_support.h"
@@ -60,15 +59,6 @@ std::size_t fill(const std::filesystem::path& path) {
   while (std::fwrite(block.data(), 1, block.size(), file) == block.size()) written += block.size();
   std::fclose(file);
   return written;
-}
-
-std::vector<ImuSample> stored_samples(HttpClient& client, const std::string& id) {
-  const HttpResponse raw = client.get("/v1/sessions/" + id + "/raw");
-  if (raw.status != 200) return {};
-  std::vector<ImuSample> samples = proto::parse_recording_csv(raw.body).samples;
-  const std::int64_t t0_us = std::stoll(raw.header("x-pdr-t0-us"));
-  for (ImuSample& sample : samples) sample.t_us += t0_us;
-  return samples;
 }
 
 TEST(FullDisk, ARealFullFileSystemRefusesWithoutAckKeepsReadsAndResumesWhenSpaceReturns) {

@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 
+#include "pdr/proto/recording_csv.h"
 #include "protocol_client.h"
 
 namespace pdr::test {
@@ -59,6 +62,17 @@ std::vector<Pose> poses_of(const nlohmann::json& trajectory) {
     if (auto near = poses_near(expected[i], actual[i], 1e-9); !near) return near << " (pose " << i << ")";
   }
   return ::testing::AssertionSuccess();
+}
+
+std::vector<ImuSample> stored_samples(HttpClient& client, const std::string& session_id) {
+  const HttpResponse raw = client.get("/v1/sessions/" + session_id + "/raw");
+  if (raw.status != 200) return {};
+  // A session killed before its first chunk committed has a header and no rows.
+  if (std::count(raw.body.begin(), raw.body.end(), '\n') <= 1) return {};
+  std::vector<ImuSample> samples = proto::parse_recording_csv(raw.body).samples;
+  const std::int64_t t0_us = std::stoll(raw.header("x-pdr-t0-us"));
+  for (ImuSample& sample : samples) sample.t_us += t0_us;
+  return samples;
 }
 
 }  // namespace pdr::test

@@ -22,6 +22,10 @@ std::string cli_token(const std::filesystem::path& data_dir, const std::string& 
 /// returns the session id ("" on failure, with a gtest failure).
 std::string stream_session(unsigned short port, const std::string& device_id, std::span<const ImuSample> samples);
 
+/// The session's stored samples (GET /v1/sessions/ID/raw) on the device's own time base; empty
+/// when the read fails or no sample has been committed yet (a header and no rows).
+std::vector<ImuSample> stored_samples(HttpClient& client, const std::string& session_id);
+
 /// Poses of a JSON trajectory document.
 std::vector<Pose> poses_of(const nlohmann::json& trajectory);
 
