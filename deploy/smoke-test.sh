@@ -336,7 +336,8 @@ run_container() {
   # docs/deployment.md ("Configuration") lists every variable the server has.
   undocumented=()
   for option in $(podman exec "$container" pdr-server --help | grep -oE '^ +--[a-z][a-z0-9-]*' | tr -d ' '); do
-    [[ $option == --help ]] && continue
+    # Commands, not settings: they have no variable.
+    [[ $option == --help || $option == --print-options-markdown ]] && continue
     variable=PDR_$(printf '%s' "${option#--}" | tr 'a-z-' 'A-Z_')
     grep -q "\`$variable\`" docs/deployment.md || undocumented+=("$variable")
   done
