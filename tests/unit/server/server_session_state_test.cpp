@@ -7,6 +7,7 @@
 #include <numbers>
 #include <vector>
 
+#include "expect_same.h"
 #include "pdr/core/estimator.h"
 #include "pdr/server/session_state.h"
 #include "pdr/server/session_store.h"
@@ -42,17 +43,6 @@ SessionParams params(double output_rate_hz) {
   p.sample_rate_hz = 100.0;
   p.output_rate_hz = output_rate_hz;
   return p;
-}
-
-void expect_same_pose(const Pose& a, const Pose& b) {
-  EXPECT_EQ(a.t_us, b.t_us);
-  EXPECT_EQ(a.p_nav_m.x, b.p_nav_m.x);
-  EXPECT_EQ(a.p_nav_m.y, b.p_nav_m.y);
-  EXPECT_EQ(a.p_nav_m.z, b.p_nav_m.z);
-  EXPECT_EQ(a.v_nav_mps.x, b.v_nav_mps.x);
-  EXPECT_EQ(a.q_nav_from_body.w, b.q_nav_from_body.w);
-  EXPECT_EQ(a.q_nav_from_body.z, b.q_nav_from_body.z);
-  EXPECT_EQ(a.stance, b.stance);
 }
 
 TEST(SessionState, AppliesFramesInOrderAndAcknowledgesAfterCommit) {
@@ -122,7 +112,7 @@ TEST(SessionState, EveryPoseAtRateZeroEqualsTheEstimatorRunDirectly) {
     ++seq;
   }
   ASSERT_EQ(received.size(), expected.size());
-  for (std::size_t i = 0; i < expected.size(); ++i) expect_same_pose(received[i], expected[i]);
+  for (std::size_t i = 0; i < expected.size(); ++i) test::expect_same(received[i], expected[i]);
 }
 
 TEST(SessionState, OutputRateSelectsOnePosePerIntervalOfDeviceTime) {
