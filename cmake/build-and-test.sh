@@ -14,7 +14,7 @@ if [[ ${PDR_SKIP_SANITIZERS:-0} == 1 ]]; then
 else
   cmake/sanitize-and-test.sh
 fi
-# The container smoke test (issue 5): image, volume, compose and TLS proxy, built and run with
+# The container smoke test: image, volume, compose and TLS proxy, built and run with
 # podman. PDR_SKIP_SMOKE=1 skips it for a quick local run; CI never sets it.
 if [[ ${PDR_SKIP_SMOKE:-0} == 1 ]]; then
   echo "build-and-test: SKIPPING deploy/smoke-test.sh (PDR_SKIP_SMOKE=1)"

@@ -31,7 +31,7 @@ volume=$run_id-data
 compose_project=${run_id//-/}c
 work=$(mktemp -d "${TMPDIR:-/tmp}/pdr-smoke.XXXXXX")
 pending=()
-rest=0 # 1 once the image has the token command and the REST API (issue 4)
+rest=0 # 1 once the image has the token command and the REST API
 read_token=
 session_id=
 compose_started=0
@@ -345,7 +345,7 @@ run_container() {
 }
 
 create_token() {
-  # `pdr-server token create` (REST issue) writes hashed tokens to the database on the volume.
+  # `pdr-server token create` writes hashed tokens to the database on the volume.
   rest=0
   if podman exec "$container" pdr-server token create --scope ingest --data-dir /var/lib/pdr \
     >"$work/token.out" 2>"$work/token.err"; then
@@ -360,7 +360,7 @@ create_token() {
     curl -fsS -o /dev/null "$base_url/readyz" || fail "/readyz: the database on the volume is not writable"
   elif grep -q 'unexpected argument "token"' "$work/token.err"; then
     ingest_token=$env_token
-    pending+=("token create: pdr-server has no 'token' command yet (REST issue); PDR_TOKEN used")
+    pending+=("token create: pdr-server has no 'token' command; PDR_TOKEN used")
     log "pdr-server has no 'token' command yet: using PDR_TOKEN"
   else
     cat "$work/token.err" >&2
@@ -412,7 +412,7 @@ restart_container() {
       fail "the trajectory read after the restart differs from the one before"
     log "session $session_id and the read token survived the restart on volume $volume"
   else
-    pending+=("data surviving the restart: needs the stored sessions of the REST issue")
+    pending+=("data surviving the restart: needs the stored sessions of the REST API")
   fi
 }
 

@@ -1,6 +1,6 @@
 // Estimator cost per sample (Google Benchmark). Run by hand on a release build with
 //   tests/bench/core_bench.sh build/release
-// which prints the medians of 5 repetitions. Targets (issue 2): ekf <= 0.8 us/sample and
+// which prints the medians of 5 repetitions. Targets: ekf <= 0.8 us/sample and
 // seed <= 100 ns/sample on one core; pdr-track on a 16,000-sample file (parsing included)
 // well under a second.
 //

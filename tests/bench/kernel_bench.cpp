@@ -1,5 +1,5 @@
 // What the kernel charges for the work every streamed frame needs, on this machine: the floor
-// under pdr-server + pdr-loadgen (issue 3). A frame costs at least one loopback message in
+// under pdr-server + pdr-loadgen. A frame costs at least one loopback message in
 // (the samples) and one out (poses and ack, coalesced), each seen by a process that may be
 // asleep in epoll, so a wakeup of the other side too.
 //   build/release/tests/bench/pdr_bench --benchmark_filter=BM_Kernel --benchmark_repetitions=5

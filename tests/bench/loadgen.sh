@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Load figures of issue 3: pdr-loadgen against pdr-server, both on this machine.
+# Load figures: pdr-loadgen against pdr-server, both on this machine.
 #   tests/bench/loadgen.sh [BUILD_DIR]      (default: build/release)
 # Environment (session counts are lists; "" skips a scenario): RUNS (3), DURATION_S (30),
 #   BINARY_SESSIONS ("5000 10000"), JSON_SESSIONS (2000),

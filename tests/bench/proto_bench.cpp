@@ -1,5 +1,5 @@
-// Decode cost of one 10-sample frame, as pdr-server pays it for every frame a device sends
-// (issue 3): the JSON samples message through the nlohmann-json DOM, through the one-pass fast
+// Decode cost of one 10-sample frame, as pdr-server pays it for every frame a device sends:
+// the JSON samples message through the nlohmann-json DOM, through the one-pass fast
 // path, and through decode_client_text() (fast path first, as the server calls it), with the
 // binary float64 frame as the baseline. One iteration is one frame.
 //   build/release/tests/bench/pdr_bench --benchmark_filter=BM_ProtoDecode --benchmark_repetitions=5

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Storage figures of issue 4: pdr-loadgen against pdr-server with the SQLite store, against the
+# Storage figures: pdr-loadgen against pdr-server with the SQLite store, against the
 # same server with --storage memory as the baseline (same script, same machine, same load).
 #   tests/bench/storage_load.sh [BUILD_DIR]      (default: build/release)
 # Environment: RUNS (3), DURATION_S (30), SESSIONS ("5000"), SERVER_ARGS, LOADGEN_ARGS.

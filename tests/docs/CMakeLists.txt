@@ -1,6 +1,7 @@
 # The documentation's checks (tests/docs/README.md):
 #   docs_tour            the README's tour, run as written against a real server
 #   docs_links           every relative link of the README and docs/ resolves
+#   docs_process_notes   no issue numbers in the code and docs, no dates of work in the README
 #   docs_accuracy_tables the accuracy tables of README.md and docs/accuracy.md equal what
 #                        pdr-eval and pdr-track print today (skipped without the shared datasets)
 find_program(PDR_BASH bash)
@@ -19,4 +20,6 @@ if(PDR_BASH AND TARGET pdr-eval AND TARGET pdr-track)
 endif()
 if(PDR_BASH)
   add_test(NAME docs_links COMMAND ${PDR_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/links_test.sh ${PROJECT_SOURCE_DIR})
+  add_test(NAME docs_process_notes
+    COMMAND ${PDR_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/process_notes_test.sh ${PROJECT_SOURCE_DIR})
 endif()

@@ -1,4 +1,4 @@
-# REST query benchmark against a real pdr-server process (issue 4's query figures).
+# REST query benchmark against a real pdr-server process (the query figures of docs/performance.md).
 # Run by hand: build/release/tests/bench/rest/pdr_rest_bench
 add_executable(pdr_rest_bench
   rest_bench.cpp

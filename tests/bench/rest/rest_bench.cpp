@@ -1,5 +1,5 @@
 // Trajectory queries of a 1-hour, 100 Hz session (36,000 poses at 10 Hz) against a real
-// pdr-server on this machine, over one keep-alive HTTP connection. Issue 4 asks for JSON
+// pdr-server on this machine, over one keep-alive HTTP connection. Targets: JSON
 // <= 50 ms and max_points=1000 <= 10 ms (medians). GET /healthz is the baseline: the cost of
 // one HTTP round trip through the same server, so the ratio shows what the query itself costs.
 //   pdr_rest_bench --benchmark_repetitions=10 --benchmark_report_aggregates_only=true

@@ -1,4 +1,4 @@
-// Hand-held estimator, measured end to end with default settings (issue 7):
+// Hand-held estimator, measured end to end with default settings:
 //   - every phone-pedometer recording (counted steps, mean step length): step count and distance
 //   - pdr-sim hand-held walks (100-m loops with turns, phone gyro bias and noise): end-point error
 //     with the stationary calibration on and off
@@ -68,9 +68,9 @@ std::vector<fs::path> pedometer_logs() {
   return logs;
 }
 
-// The issue's bound on the step count, met on every recording.
+// The bound on the step count, met on every recording.
 constexpr double kMaxStepErrorPercent = 3.0;
-// The issue asks for 5 % on distance. With one Weinberg constant for every phone the two
+// The target is 5 % on distance. With one Weinberg constant for every phone the two
 // recordings cannot both meet it: their gait signals are alike (cadence 1.76 and 1.82 Hz, mean
 // Weinberg range 10.1 and 10.3 m/s^2) but their true step lengths differ by 16 % (0.80 and
 // 0.93 m), so the best one constant leaves +-7.4 %. This bound guards that limit; the
@@ -129,7 +129,7 @@ TEST(HandheldPedometerLogs, DeviceScaleFromAKnownFirstStretchCorrectsTheRest) {
     const double after = percent_error(device_scale * rest_m, true_rest_m);
     std::printf("%s: scale %.3f from %zu steps; rest of the walk %+.1f %% -> %+.1f %%\n",
                 path.filename().c_str(), device_scale, known, before, after);
-    // THEN the rest of the walk is within the issue's 5 %
+    // THEN the rest of the walk is within the 5 % target
     EXPECT_LE(std::abs(after), 5.0) << path.filename();
   }
 }

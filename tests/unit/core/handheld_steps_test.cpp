@@ -167,7 +167,7 @@ TEST(PhoneSteps, EveryPlacementCountedWithOneSetting) {
   std::printf("median |error| %.2f %%, worst %.1f %%, matched within 0.3 s %.2f %%, hand vs not "
               "hand right on %zu of %zu\n",
               median, abs_errors.back(), share, hand_right, results.size());
-  // THEN (the targets where they are met; the worst trace is not, see docs/estimator.md)
+  // THEN (the targets where they are met; the worst trace is not, see docs/estimator.md)
   EXPECT_LE(median, 1.5);
   EXPECT_GE(share, 97.0);
   EXPECT_GE(hand_right, results.size() * 9 / 10) << hands << " hand-held traces";
