@@ -16,6 +16,7 @@ add_library(pdr_server
   ${CMAKE_CURRENT_BINARY_DIR}/openapi_document.cpp
   src/auth.cpp
   src/config.cpp
+  src/log.cpp
   src/metrics.cpp
   src/options.cpp
   src/server.cpp

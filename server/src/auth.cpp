@@ -1,5 +1,7 @@
 #include "auth.h"
 
+#include <random>
+
 #include "pdr/storage/sha256.h"
 
 namespace pdr::server {
@@ -8,7 +10,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr auto kCacheTtl = std::chrono::seconds(5);  // a revoked token stops working within this
-constexpr auto kOpenCheckPeriod = std::chrono::seconds(1);
+constexpr std::size_t kRunTokenBytes = 24;  // 192 bits, as hex: as strong as a stored token
 constexpr std::size_t kMaxCached = 10000;
 
 Principal from_token(const storage::TokenInfo& info) {
@@ -21,7 +23,33 @@ Principal from_token(const storage::TokenInfo& info) {
   return p;
 }
 
+std::string random_hex(std::size_t bytes) {
+  std::random_device source;  // the kernel's getrandom(): fit for secrets
+  std::string out;
+  constexpr char kDigits[] = "0123456789abcdef";
+  for (std::size_t i = 0; i < bytes; ++i) {
+    const unsigned byte = source() & 0xffu;
+    out += kDigits[byte >> 4];
+    out += kDigits[byte & 0xf];
+  }
+  return out;
+}
+
 }  // namespace
+
+std::optional<StartupToken> create_startup_token(ServerConfig& config, storage::Store* store) {
+  if (config.no_auth || !config.token.empty()) return std::nullopt;
+  if (store == nullptr) {
+    config.token = random_hex(kRunTokenBytes);
+    return StartupToken{config.token, "ingest and read", ""};
+  }
+  if (!store->list_tokens().empty()) return std::nullopt;
+  storage::NewToken admin;
+  admin.scope = storage::TokenScope::admin;
+  admin.label = "created at first start";
+  const storage::CreatedToken created = store->create_token(admin);
+  return StartupToken{created.secret, "admin", created.info.id};
+}
 
 Authenticator::Authenticator(const ServerConfig& config, const storage::Store* store)
     : config_(config), store_(store) {}
@@ -29,19 +57,6 @@ Authenticator::Authenticator(const ServerConfig& config, const storage::Store* s
 void Authenticator::clear_cache() const {
   std::lock_guard lock(mutex_);
   cache_.clear();
-  open_checked_ = {};
-}
-
-bool Authenticator::open_mode() const {
-  if (!config_.token.empty()) return false;
-  if (store_ == nullptr) return true;
-  std::lock_guard lock(mutex_);
-  const auto now = Clock::now();
-  if (now >= open_checked_) {
-    open_ = store_->list_tokens().empty();
-    open_checked_ = now + kOpenCheckPeriod;
-  }
-  return open_;
 }
 
 std::optional<Principal> Authenticator::authenticate(std::string_view token) const {

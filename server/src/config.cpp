@@ -53,6 +53,8 @@ std::vector<FlagValue> parse_flags(const std::vector<std::string>& args, ServerC
     if (option == nullptr) throw ConfigError("unknown option --" + name);
     if (equals != std::string::npos) {
       flags.push_back({option, arg.substr(equals + 1), "--" + name});
+    } else if (option->metavar.empty()) {
+      flags.push_back({option, "true", "--" + name});  // a switch: present means on
     } else if (i + 1 < args.size()) {
       flags.push_back({option, args[++i], "--" + name});
     } else {
@@ -104,7 +106,19 @@ ServerConfig load_config(const std::vector<std::string>& args, const EnvLookup& 
   apply_environment(config, env);
   for (const FlagValue& flag : flags) apply(config, *flag.option, flag.value, flag.flag);
   config.config_file = config_file;
+  // An open server must not be reachable from the network, whichever source asked for it.
+  if (config.no_auth && !is_loopback_address(config.listen_address)) {
+    throw ConfigError("--no-auth admits anyone without a token: it is refused with --listen " +
+                      config.listen_address + ", which is not a loopback address (use 127.0.0.1 or ::1)");
+  }
   return config;
+}
+
+bool is_loopback_address(std::string_view address) {
+  // 127.0.0.0/8 and ::1 (also written out in full); a host name is not resolved here.
+  if (address == "::1" || address == "0:0:0:0:0:0:0:1" || address == "localhost") return true;
+  if (address.rfind("127.", 0) != 0) return false;
+  return address.find_first_not_of("0123456789.") == std::string_view::npos;
 }
 
 EnvLookup process_environment() {
@@ -127,7 +141,7 @@ FileReader filesystem_reader() {
 
 bool token_accepted(const ServerConfig& config, std::string_view token) {
   const std::string_view expected = config.token;
-  if (expected.empty()) return true;
+  if (expected.empty()) return false;  // no --token: only stored tokens (or --no-auth) admit
   // No early exit: the time taken does not reveal how long a matching prefix is.
   unsigned difference = token.size() == expected.size() ? 0u : 1u;
   for (std::size_t i = 0; i < token.size(); ++i) {
@@ -195,7 +209,8 @@ Precedence: flag > environment > config file > default.
 
 )";
   for (const OptionSpec& option : server_options()) {
-    std::string flag = "  --" + std::string(option.name) + " " + std::string(option.metavar);
+    std::string flag = "  --" + std::string(option.name) + (option.metavar.empty() ? "" : " ") +
+                       std::string(option.metavar);
     flag.resize(std::max(flag.size() + 1, kHelpColumn), ' ');
     out += flag;
     append_wrapped(out, std::string(option.help) + " (default " + default_text(option) + ")", kHelpColumn);
@@ -208,7 +223,8 @@ Precedence: flag > environment > config file > default.
 std::string options_markdown() {
   std::string out = "| Option | Environment | Default | Meaning |\n|---|---|---|---|\n";
   for (const OptionSpec& option : server_options()) {
-    out += "| `--" + std::string(option.name) + " " + cell(option.metavar) + "` | `" + env_name(option.name) +
+    out += "| `--" + std::string(option.name) + (option.metavar.empty() ? "" : " ") + cell(option.metavar) +
+           "` | `" + env_name(option.name) +
            "` | `" + cell(default_text(option)) + "` | " + cell(option.help) + " |\n";
   }
   return out;

@@ -4,12 +4,15 @@
 //   pdr-server check --data-dir DIR            SQLite's integrity check of DIR/pdr.sqlite3
 #include <sys/resource.h>
 
+#include <chrono>
 #include <exception>
 #include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
 
+#include "auth.h"
+#include "log.h"
 #include "pdr/server/config.h"
 #include "server.h"
 #include "token_command.h"
@@ -40,13 +43,58 @@ std::shared_ptr<pdr::storage::Store> open_database(const pdr::server::ServerConf
   options.read_only = config.read_only;
   options.exclusive_process = true;  // one server per data directory (token commands may join)
   options.max_page_count = config.max_db_mib * 256;  // 4 KiB pages
+  // A failed transaction fails every write in it (no ack): say why, once per transaction, with
+  // what it held; a slow one explains late acks. The sessions log their own refusals.
+  options.on_transaction = [slow = std::chrono::milliseconds(config.slow_commit_ms)](
+                               const pdr::storage::TransactionReport& report) {
+    namespace log = pdr::server::log;
+    if (report.error != pdr::storage::Errc::ok) {
+      log::error("storage_failed")
+          .field("code", pdr::storage::to_string(report.error))
+          .field("writes_failed", static_cast<std::uint64_t>(report.completions))
+          .field("duration_ms", static_cast<double>(report.duration.count()) / 1000.0);
+    } else if (report.duration >= slow) {
+      log::warn("slow_commit")
+          .field("duration_ms", static_cast<double>(report.duration.count()) / 1000.0)
+          .field("samples", report.samples)
+          .field("poses", report.poses)
+          .field("writes", static_cast<std::uint64_t>(report.completions));
+    }
+  };
   auto store = pdr::storage::open_sqlite_store(config.data_dir, options);
   const pdr::storage::StoreStats stats = store->stats();
   if (!stats.writable) {
-    std::cerr << "pdr-server: warning: " << store->path().string()
-              << " is not writable: serving reads only, ingest refused (" << stats.write_error << ")\n";
+    pdr::server::log::warn("database_read_only")
+        .field("file", store->path().string())
+        .field("reason", stats.write_error)
+        .field("effect", "serving reads only, ingest refused");
   }
   return store;
+}
+
+// No open door: a server that nothing would admit makes a token, printed here once (stdout, so
+// that it reaches the operator's terminal or `podman logs`, never the event log's fields).
+void announce_startup_token(pdr::server::ServerConfig& config, pdr::storage::Store* database) {
+  namespace log = pdr::server::log;
+  if (config.no_auth) {
+    log::warn("open_access").field("reason", "--no-auth: every request is admitted without a token");
+    return;
+  }
+  try {
+    const auto created = pdr::server::create_startup_token(config, database);
+    if (!created) return;
+    if (created->id.empty()) {
+      std::cout << "no token configured and no data directory: this run's token (scopes ingest and read) is "
+                << created->secret << std::endl;
+    } else {
+      std::cout << "no token configured: created admin token " << created->id
+                << " (shown once, stored hashed): " << created->secret << std::endl;
+    }
+    log::info("startup_token_created").field("id", created->id).field("scope", created->scope);
+  } catch (const std::exception& e) {
+    log::error("no_token").field("reason", "no token admits anyone and none could be created; create one with "
+                                           "`pdr-server token create`").field("error", e.what());
+  }
 }
 
 // `pdr-server check --data-dir DIR`: opens the file read-only (nothing is migrated or
@@ -102,14 +150,11 @@ int main(int argc, char** argv) {
     std::cout << options_markdown();
     return kExitOk;
   }
+  pdr::server::log::set_level(pdr::server::log::level_from_string(config.log_level).value_or(pdr::server::log::Level::info));
   try {
     raise_open_file_limit();
     std::shared_ptr<pdr::storage::Store> database = open_database(config);
-    if (config.token.empty()) {
-      if (!database || database->list_tokens().empty()) {
-        std::cerr << "pdr-server: warning: no --token (PDR_TOKEN) and no stored token: any token is accepted\n";
-      }
-    }
+    announce_startup_token(config, database.get());
     {
       Server server(config, database);
       server.start();
@@ -117,7 +162,8 @@ int main(int argc, char** argv) {
       server.run();
     }
     database.reset();  // commits what is queued, checkpoints and closes the file
-    std::cerr << "pdr-server: stopped\n";
+    pdr::server::log::info("stopped");
+    std::cerr << "pdr-server: stopped\n";  // the line scripts wait for, at every log level
     return kExitOk;
   } catch (const std::exception& e) {
     std::cerr << "pdr-server: " << e.what() << '\n';

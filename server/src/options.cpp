@@ -109,13 +109,17 @@ constexpr Codec kStorage{[](C& c, const std::string& v) { set_choice(c.storage, 
 constexpr Codec kDurability{
     [](C& c, const std::string& v) { set_choice(c.durability, v, {"process-crash", "power-loss"}); },
     [](const C& c) { return c.durability; }};
-constexpr Codec kReadOnly{[](C& c, const std::string& v) {
-                            if (v != "true" && v != "false") {
-                              throw ConfigError("expected true or false, got \"" + v + "\"");
-                            }
-                            c.read_only = v == "true";
-                          },
+constexpr Codec kLogLevel{
+    [](C& c, const std::string& v) { set_choice(c.log_level, v, {"debug", "info", "warn", "error", "off"}); },
+    [](const C& c) { return c.log_level; }};
+bool parse_bool(const std::string& v) {
+  if (v != "true" && v != "false") throw ConfigError("expected true or false, got \"" + v + "\"");
+  return v == "true";
+}
+constexpr Codec kReadOnly{[](C& c, const std::string& v) { c.read_only = parse_bool(v); },
                           [](const C& c) { return std::string(c.read_only ? "true" : "false"); }};
+constexpr Codec kNoAuth{[](C& c, const std::string& v) { c.no_auth = parse_bool(v); },
+                        [](const C& c) { return std::string(c.no_auth ? "true" : "false"); }};
 
 constexpr OptionSpec row(std::string_view name, std::string_view metavar, std::string_view help, Codec codec) {
   return {name, metavar, help, codec.set, codec.show};
@@ -131,8 +135,12 @@ constexpr std::array kOptions{
     row("threads", "N", "threads running connections and estimators", integer<&C::threads, 1, 256>()),
     row("token", "T",
         "a token with scopes ingest and read (stream, live, REST reads); tokens with scopes: "
-        "`pdr-server token create`. Neither: any token is accepted (with a warning)",
+        "`pdr-server token create`. Neither: the first start creates an admin token and prints it once",
         text<&C::token>()),
+    row("no-auth", "",
+        "a switch: admit every request without a token, for local development; refused with a "
+        "--listen address that is not loopback",
+        kNoAuth),
     row("max-sessions", "N", "active + lingering sessions", integer<&C::max_sessions, 1, kMaxCount>()),
     row("max-frame-bytes", "N", "largest WebSocket message, bytes", integer<&C::max_frame_bytes, 1, (64LL << 20)>()),
     row("max-samples-per-frame", "N", "samples in one frame",
@@ -177,6 +185,12 @@ constexpr std::array kOptions{
     row("max-upload-bytes", "N", "POST /v1/recordings body limit, bytes",
         integer<&C::max_upload_bytes, 1, (1LL << 32)>()),
     row("rest-threads", "N", "threads for REST requests and session restores", integer<&C::rest_threads, 1, 64>()),
+    row("log-level", "LEVEL",
+        "debug|info|warn|error|off: events at this level and above go to stderr, one logfmt line "
+        "each (docs/deployment.md, Logs)",
+        kLogLevel),
+    row("slow-commit-ms", "MS", "log a storage transaction that takes longer (event slow_commit); 0: every one",
+        integer<&C::slow_commit_ms, 0, 3'600'000>()),
     row("config", "FILE", "key = value file (also PDR_CONFIG; read before the environment and the flags)",
         text<&C::config_file>()),
 };

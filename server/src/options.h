@@ -15,7 +15,8 @@ namespace pdr::server {
 
 struct OptionSpec {
   std::string_view name;     ///< flag without "--"; env PDR_ + upper snake case; config-file key
-  std::string_view metavar;  ///< the value's placeholder in --help ("N", "S", "ADDR:PORT")
+  std::string_view metavar;  ///< the value's placeholder in --help ("N", "S", "ADDR:PORT"); "": a
+                             ///< switch (`--name` alone means true; env and file say true|false)
   std::string_view help;     ///< what it does; the default is appended from ServerConfig{}
   void (*set)(ServerConfig& config, const std::string& value);  ///< parses; throws ConfigError
   std::string (*show)(const ServerConfig& config);  ///< the field as text set() accepts

@@ -9,6 +9,7 @@
 #include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/signal_set.hpp>
 
+#include "log.h"
 #include "net/http_session.h"
 #include "stream/storage_session_store.h"
 #include "server_context.h"
@@ -164,11 +165,12 @@ void Server::Impl::schedule_retention(std::chrono::seconds delay) {
       try {
         const storage::RetentionReport report = database->apply_retention(policy, unix_now_us());
         if (report.sessions_deleted + report.sessions_raw_purged > 0) {
-          std::cerr << "pdr-server: retention deleted " << report.sessions_deleted << " sessions, purged raw samples of "
-                    << report.sessions_raw_purged << '\n';
+          log::info("retention")
+              .field("sessions_deleted", report.sessions_deleted)
+              .field("sessions_raw_purged", report.sessions_raw_purged);
         }
       } catch (const std::exception& e) {
-        std::cerr << "pdr-server: retention failed: " << e.what() << '\n';
+        log::error("retention_failed").field("error", e.what());
       }
     });
     schedule_retention(kRetentionPeriod);

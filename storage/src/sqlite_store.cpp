@@ -96,6 +96,7 @@ WriterSettings writer_settings(const SqliteOptions& o) {
   s.pose_linger = milliseconds(o.pose_linger_ms);
   s.max_chunk_poses = static_cast<std::size_t>(o.max_chunk_poses);
   s.write_retry = milliseconds(o.write_retry_ms);
+  s.on_transaction = o.on_transaction;
   return s;
 }
 

@@ -107,6 +107,7 @@ void Writer::run() {
   }
   // Stopped and drained: write what still lingers, so every callback runs before we exit.
   apply_query_only_request();
+  txn_start_ = Clock::now();
   try {
     Transaction transaction(*db_);
     flush_all();
@@ -126,6 +127,7 @@ void Writer::run_transaction() {
     next_item_ = 0;
   }
   if (batch_.empty() && !anything_due(start)) return;
+  txn_start_ = start;
   try {
     Transaction transaction(*db_);
     apply_items(start + settings_.max_transaction);
@@ -278,13 +280,26 @@ void Writer::commit_succeeded() {
   counters_.transactions += 1;
   counters_.samples += txn_samples_;
   counters_.poses += txn_poses_;
+  report_transaction(Errc::ok, work_.size());
   txn_samples_ = txn_poses_ = 0;
   health_.on_success(Clock::now());
   invoke(work_);
 }
 
+void Writer::report_transaction(Errc code, std::size_t completions) const {
+  if (!settings_.on_transaction) return;
+  TransactionReport report;
+  report.duration = std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - txn_start_);
+  report.samples = code == Errc::ok ? txn_samples_ : 0;
+  report.poses = code == Errc::ok ? txn_poses_ : 0;
+  report.completions = completions;
+  report.error = code;
+  settings_.on_transaction(report);
+}
+
 void Writer::fail_everything(Errc code) {
   counters_.failed_transactions += 1;
+  report_transaction(code, work_.size());
   txn_samples_ = txn_poses_ = 0;
   if (trips_health(code)) health_.on_failure(code, Clock::now() + settings_.write_retry);
   // Everything not committed fails: this transaction's items, every open chunk, and the rest

@@ -21,6 +21,7 @@
 #include <chrono>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <future>
 #include <map>
 #include <memory>
@@ -31,6 +32,7 @@
 #include <utility>
 #include <vector>
 
+#include "pdr/storage/sqlite_store.h"
 #include "sqlite.h"
 #include "write_queue.h"
 #include "writer_sql.h"
@@ -47,6 +49,7 @@ struct WriterSettings {
   std::chrono::milliseconds pose_linger{1000};
   std::size_t max_chunk_poses = 256;
   std::chrono::milliseconds write_retry{1000};
+  std::function<void(const TransactionReport&)> on_transaction;  ///< SqliteOptions::on_transaction
 };
 
 /// Shared between the writer (which updates it) and admission on any thread (which reads it).
@@ -142,6 +145,8 @@ class Writer : private TaskContext {
   void run_control(WriteItem& item);
   void commit_succeeded();
   void fail_everything(Errc code);
+  /// Hands the transaction just ended to settings_.on_transaction (if set).
+  void report_transaction(Errc code, std::size_t completions) const;
   void invoke(std::vector<Completion>& completions);
   void run_probe();
   void sweep_idle(Clock::time_point now);
@@ -177,6 +182,7 @@ class Writer : private TaskContext {
   std::size_t next_item_ = 0;     ///< first item of batch_ not yet applied
   std::int64_t applied_records_ = 0;  ///< released to the queue after each transaction
   std::uint64_t next_generation_ = 1;
+  Clock::time_point txn_start_{};  ///< BEGIN of the transaction in flight (for its report)
   std::int64_t txn_samples_ = 0;
   std::int64_t txn_poses_ = 0;
   Clock::time_point next_sweep_;

@@ -26,7 +26,9 @@ if(TARGET pdr-server)
     sigterm_load_test.cpp
     database_file_test.cpp
     flood_test.cpp
-    ack_interval_test.cpp)
+    ack_interval_test.cpp
+    log_test.cpp
+    auth_default_test.cpp)
 endif()
 add_executable(pdr_integration_tests ${integration_sources})
 target_include_directories(pdr_integration_tests PRIVATE ../support)

@@ -128,6 +128,10 @@ TEST(FullDisk, ARealFullFileSystemRefusesWithoutAckKeepsReadsAndResumesWhenSpace
             << " of " << frames << " frames when full, refused with " << error->code << ", resumed at "
             << again->resume_seq << ", " << stored.size() << " samples stored once" << std::endl;
   server.terminate();
+  server.join_output();
+  // ... and the operator's log says why ingest stopped (not only a counter)
+  const std::string log = server.stderr_text();
+  EXPECT_NE(log.find(" error storage_failed code=disk_full "), std::string::npos) << log;
 }
 
 }  // namespace

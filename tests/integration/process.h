@@ -110,6 +110,10 @@ class ServerProcess {
   ExitStatus wait(std::chrono::milliseconds timeout = 60s) { return child_.wait(timeout); }
   bool running() { return child_.running(); }
   std::string transcript();  ///< stdout and stderr so far, for failure messages
+  /// After the server ended: waits until all its output has been read.
+  void join_output() { child_.join_output(); }
+  std::string stdout_text() { return child_.stdout_text(); }
+  std::string stderr_text() { return child_.stderr_text(); }  ///< the event log
 
  private:
   TempDir data_dir_;

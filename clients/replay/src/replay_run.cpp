@@ -36,8 +36,7 @@ StreamSettings stream_settings(const ReplayOptions& options,
   settings.hello.sample_rate_hz = options.sample_rate_hz.value_or(measured_rate_hz(samples));
   settings.hello.mode = options.mode;
   settings.hello.calibration = options.calibration;
-  settings.hello.placement =
-      options.placement == Placement::handheld ? proto::Placement::handheld : proto::Placement::foot;
+  settings.hello.placement = options.placement;
   settings.hello.step_scale = options.step_scale;
   settings.hello.output_rate_hz = options.output_rate_hz;
   settings.hello.ack_interval_ms = options.ack_interval_ms;

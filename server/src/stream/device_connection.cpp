@@ -2,6 +2,7 @@
 
 #include <atomic>
 
+#include "log.h"
 #include "pdr/proto/binary_frame.h"
 #include "pdr/proto/json_codec.h"
 #include "stream/session_registry.h"
@@ -107,24 +108,35 @@ void DeviceConnection::handle_first_message(std::string_view payload, bool binar
   }
 }
 
+// A hello that opens no session: logged (an operator sees who was turned away and why; the
+// token never), counted and answered by send_fatal.
+void DeviceConnection::refuse(const proto::Hello& hello, proto::ErrorCode code, std::string_view message) {
+  log::Event(code == proto::ErrorCode::storage_unavailable ? log::Level::warn : log::Level::info, "session_refused")
+      .field("device", hello.device_id)
+      .field("session", hello.session_id.value_or(""))
+      .field("code", proto::to_string(code))
+      .field("reason", message);
+  send_fatal(code, message);
+}
+
 void DeviceConnection::handle_hello(const proto::Hello& hello) {
   std::optional<Principal> principal;
   try {
     principal = context().auth.authenticate(hello.token);
   } catch (const std::exception&) {
-    send_fatal(proto::ErrorCode::storage_unavailable, "cannot check the token: the database is unavailable");
+    refuse(hello, proto::ErrorCode::storage_unavailable, "cannot check the token: the database is unavailable");
     return;
   }
   if (!principal || !principal->ingest) {
-    send_fatal(proto::ErrorCode::unauthorized, "the token is not valid for ingest");
+    refuse(hello, proto::ErrorCode::unauthorized, "the token is not valid for ingest");
     return;
   }
   if (principal->device_id && *principal->device_id != hello.device_id) {
-    send_fatal(proto::ErrorCode::device_mismatch, "the token belongs to another device_id");
+    refuse(hello, proto::ErrorCode::device_mismatch, "the token belongs to another device_id");
     return;
   }
   if (const std::string refusal = context().store.write_error(); !refusal.empty()) {
-    send_fatal(proto::ErrorCode::storage_unavailable, "the database does not accept writes (" + refusal + ")");
+    refuse(hello, proto::ErrorCode::storage_unavailable, "the database does not accept writes (" + refusal + ")");
     return;
   }
   if (context().stopping) {
@@ -140,11 +152,11 @@ void DeviceConnection::handle_hello(const proto::Hello& hello) {
   if (closing() || !hello.session_id) return;  // find_or_create sent the error
   // Not in memory: the server restarted; rebuild it from storage off the network threads.
   state_ = State::attaching;
-  restore_session(context(), io_context_of(executor()), hello, [self = self()](std::shared_ptr<Session> restored,
+  restore_session(context(), io_context_of(executor()), hello, [self = self(), hello](std::shared_ptr<Session> restored,
                                                      std::optional<proto::Error> failure) {
-    self->post([self, restored = std::move(restored), failure = std::move(failure)]() mutable {
+    self->post([self, hello, restored = std::move(restored), failure = std::move(failure)]() mutable {
       if (self->finished() || self->closing()) return;
-      if (failure) return self->send_fatal(failure->code, failure->message);
+      if (failure) return self->refuse(hello, failure->code, failure->message);
       self->attach_to(std::move(restored), true);
     });
   });
@@ -161,18 +173,18 @@ void DeviceConnection::attach_to(std::shared_ptr<Session> session, bool resumed)
 std::shared_ptr<Session> DeviceConnection::find_or_create(const proto::Hello& hello) {
   if (!hello.session_id) {
     auto session = context().registry.create(context(), io_context_of(executor()), hello);
-    if (!session) send_fatal(proto::ErrorCode::too_many_sessions, "the server has the most sessions it allows");
+    if (!session) refuse(hello, proto::ErrorCode::too_many_sessions, "the server has the most sessions it allows");
     return session;
   }
   auto session = context().registry.find(*hello.session_id);
   if (!session) {
     if (context().database == nullptr) {
-      send_fatal(proto::ErrorCode::unknown_session, "no session with this id (ended or expired)");
+      refuse(hello, proto::ErrorCode::unknown_session, "no session with this id (ended or expired)");
     }
     return nullptr;  // with storage, handle_hello tries to restore it
   }
   if (session->device_id() != hello.device_id) {
-    send_fatal(proto::ErrorCode::device_mismatch, "the session belongs to another device_id");
+    refuse(hello, proto::ErrorCode::device_mismatch, "the session belongs to another device_id");
     return nullptr;
   }
   return session;

@@ -37,6 +37,7 @@ class DeviceConnection final : public WsConnection, public DeviceLink {
 
   void on_hello_timeout(error_code ec);
   void handle_first_message(std::string_view payload, bool binary);
+  void refuse(const proto::Hello& hello, proto::ErrorCode code, std::string_view message);
   void handle_hello(const proto::Hello& hello);
   std::shared_ptr<Session> find_or_create(const proto::Hello& hello);
   void attach_to(std::shared_ptr<Session> session, bool resumed);

@@ -18,7 +18,7 @@ std::string count_text(std::size_t count, std::string_view what) {
 // restore, reprocess, upload): placement is stored beside the settings, not inside them.
 EstimatorSettings estimator_settings(const SessionParams& params) {
   EstimatorSettings settings = params.settings;
-  settings.placement = params.placement == proto::Placement::handheld ? Placement::handheld : Placement::foot;
+  settings.placement = params.placement;
   return settings;
 }
 

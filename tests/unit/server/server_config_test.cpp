@@ -129,7 +129,9 @@ TEST(ServerOptions, HelpAndMarkdownListEveryOptionOnce) {
     EXPECT_FALSE(option.help.empty()) << option.name;
     const std::string flag = "--" + std::string(option.name) + " ";
     EXPECT_NE(usage.find(flag), std::string::npos) << flag;
-    EXPECT_NE(markdown.find("`" + flag), std::string::npos) << flag;
+    // A switch has no metavar: its cell closes right after the name.
+    const std::string cell = "`--" + std::string(option.name) + (option.metavar.empty() ? "`" : " ");
+    EXPECT_NE(markdown.find(cell), std::string::npos) << cell;
     EXPECT_NE(markdown.find("`" + env_name(option.name) + "`"), std::string::npos) << option.name;
   }
   EXPECT_NE(usage.find("(default 127.0.0.1:8080)"), std::string::npos) << usage;
@@ -167,8 +169,9 @@ TEST(ServerConfig, ErrorsNameTheOptionAndTheSource) {
 }
 
 TEST(ServerConfig, TokenCheck) {
-  ServerConfig open;
-  EXPECT_TRUE(token_accepted(open, "anything"));
+  ServerConfig none;  // no --token: it admits nothing (stored tokens or --no-auth decide)
+  EXPECT_FALSE(token_accepted(none, "anything"));
+  EXPECT_FALSE(token_accepted(none, ""));
   ServerConfig closed;
   closed.token = "s3cret";
   EXPECT_TRUE(token_accepted(closed, "s3cret"));
@@ -176,6 +179,35 @@ TEST(ServerConfig, TokenCheck) {
   EXPECT_FALSE(token_accepted(closed, "s3cret!"));
   EXPECT_FALSE(token_accepted(closed, ""));
   EXPECT_FALSE(token_accepted(closed, "S3cret"));
+}
+
+TEST(ServerConfig, NoAuthIsASwitchAndOnlyForLoopback) {
+  const auto load = [](const std::vector<std::string>& args) { return Sources{}.load(args); };
+  const auto message = [](const Sources& sources, const std::vector<std::string>& args) {
+    try {
+      sources.load(args);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_TRUE(load({"--no-auth"}).no_auth);
+  EXPECT_TRUE(load({"--no-auth", "--listen", "[::1]:9000"}).no_auth);
+  EXPECT_FALSE(load({"--no-auth=false", "--listen", "0.0.0.0:9000"}).no_auth);
+  EXPECT_FALSE(load({}).no_auth);
+  // A server on a network never starts open, however it was asked: flag, variable or file.
+  EXPECT_NE(message({}, {"--no-auth", "--listen", "0.0.0.0:9000"}).find("not a loopback"), std::string::npos);
+  Sources env;
+  env.env["PDR_NO_AUTH"] = "true";
+  env.env["PDR_LISTEN"] = "192.168.1.4:8080";
+  EXPECT_NE(message(env, {}).find("not a loopback"), std::string::npos);
+  EXPECT_NE(message({}, {"--no-auth", "--listen", "127.0.0.1.evil:80"}).find("loopback"), std::string::npos);
+  EXPECT_NE(message({}, {"--no-auth", "maybe"}).find("unexpected argument"), std::string::npos);
+}
+
+TEST(ServerConfig, LoopbackAddresses) {
+  for (const char* yes : {"127.0.0.1", "127.8.0.1", "::1", "localhost"}) EXPECT_TRUE(is_loopback_address(yes)) << yes;
+  for (const char* no : {"0.0.0.0", "::", "10.0.0.1", "127.0.0.1x", "1270.0.0.1", ""}) EXPECT_FALSE(is_loopback_address(no)) << no;
 }
 
 TEST(HttpTarget, PathQueryAndLiveRoute) {

@@ -5,14 +5,9 @@
 #include <cstdint>
 
 #include "pdr/core/handheld_settings.h"
+#include "pdr/core/placement.h"
 
 namespace pdr {
-
-/// Where the device is worn: it selects the estimator.
-enum class Placement {
-  foot,      ///< foot-mounted IMU: strapdown with zero-velocity updates (seed or ekf mode)
-  handheld,  ///< phone in the hand: step detection, Weinberg length, AHRS heading
-};
 
 enum class Mode {
   seed,  ///< the paper's pipeline: rotation matrix, 1-s gyro mean, velocity reset at stance

@@ -117,7 +117,7 @@ inline Error make_error(ErrorCode code, std::string message) {
 
 // ---- client to server --------------------------------------------------------------------
 
-enum class Placement { foot, handheld };
+using pdr::Placement;  // the estimators' enum: the wire names the same two placements
 enum class AccelUnit { mps2, g };      ///< "m/s^2", "g" (standard gravity 9.80665 m/s^2)
 enum class GyroUnit { radps, degps };  ///< "rad/s", "deg/s"
 enum class Encoding { json, binary };

@@ -25,7 +25,8 @@ struct ServerConfig {
   std::uint16_t listen_port = 8080;          ///< 0: the OS picks a free port
   std::string data_dir;                      ///< --data-dir; empty: nothing on disk (in memory)
   int threads = 2;  ///< --threads: network threads, one io_context each (connections, sessions)
-  std::string token;                         ///< --token: ingest/live token; empty: any token
+  std::string token;                         ///< --token: a token with scopes ingest and read
+  bool no_auth = false;  ///< --no-auth: every request admitted (local development, loopback only)
   std::size_t max_sessions = 10000;          ///< active + lingering
   std::size_t max_frame_bytes = 262144;      ///< WebSocket message limit, bytes
   std::size_t max_samples_per_frame = 1000;
@@ -50,6 +51,8 @@ struct ServerConfig {
   std::size_t max_upload_bytes = 256u << 20; ///< POST /v1/recordings body limit
   int rest_threads = 2;                      ///< threads for REST handlers and restores
   std::string config_file;                   ///< --config FILE (key = value lines)
+  std::string log_level = "info";            ///< --log-level debug|info|warn|error|off
+  int slow_commit_ms = 500;                  ///< log a storage transaction slower than this
   bool help = false;
   bool print_options_markdown = false;  ///< --print-options-markdown: the docs' options table
 };
@@ -72,9 +75,11 @@ ServerConfig load_config(const std::vector<std::string>& args, const EnvLookup& 
 /// names without dashes in front (`max-sessions`, `max_sessions` also accepted).
 void apply_config_text(ServerConfig& config, std::string_view text, const std::string& source_name);
 
-/// Whether `token` may ingest and subscribe: equal to config.token (compared in constant time),
-/// or anything when no token is configured.
+/// Whether `token` equals config.token (compared in constant time); false when none is set.
 bool token_accepted(const ServerConfig& config, std::string_view token);
+
+/// 127.0.0.0/8, ::1 or localhost: the addresses --no-auth may listen on.
+bool is_loopback_address(std::string_view address);
 
 /// The --help text, generated from the options table (src/options.cpp).
 std::string server_usage();

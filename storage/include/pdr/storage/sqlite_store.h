@@ -14,8 +14,10 @@
 // many items per transaction; reads use a pool of separate read-only connections.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 
 #include "pdr/storage/store.h"
@@ -25,6 +27,15 @@ namespace pdr::storage {
 enum class Durability {
   process_crash,  ///< synchronous=NORMAL: acked data survives kill -9 (default)
   power_loss,     ///< synchronous=FULL: acked data also survives power loss
+};
+
+/// What one write transaction did, for the server's log (slow commits, failures).
+struct TransactionReport {
+  std::chrono::microseconds duration{0};  ///< BEGIN to COMMIT, or to the failure
+  std::int64_t samples = 0;               ///< samples written (0 when it failed)
+  std::int64_t poses = 0;
+  std::size_t completions = 0;            ///< write callbacks it ran (acks it makes possible)
+  Errc error = Errc::ok;                  ///< ok: committed
 };
 
 struct SqliteOptions {
@@ -46,6 +57,9 @@ struct SqliteOptions {
   std::int64_t max_page_count = 0;       ///< >0: cap the file (pages of 4 KiB): a quota
   std::int64_t max_query_poses = 2'000'000;  ///< read_trajectory beyond this: too_large
   std::int32_t wal_autocheckpoint_pages = 4096;  ///< checkpoint when the WAL passes ~16 MiB
+  /// Called on the writer thread after every transaction (committed or failed), before its
+  /// callbacks run. Keep it short: the next transaction waits for it. Empty: not called.
+  std::function<void(const TransactionReport&)> on_transaction;
 };
 
 /// Thread safety: as Store. Destruction stops the writer after it has committed (or failed)
