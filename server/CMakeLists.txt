@@ -37,12 +37,14 @@ add_library(pdr_server
   src/stream/session_store.cpp
   src/stream/storage_session_store.cpp
   src/stream/stored_settings.cpp
-  # rest/: the REST API's routes, formats and upload bodies
+  # rest/: the REST API's route table, handlers, formats and upload bodies
   src/rest/rest_api.cpp
   src/rest/rest_data.cpp
+  src/rest/rest_health.cpp
   src/rest/rest_sessions.cpp
   src/rest/rest_tokens.cpp
   src/rest/rest_trajectory.cpp
+  src/rest/routes.cpp
   src/rest/time_text.cpp
   src/rest/trajectory_formats.cpp
   src/rest/upload_body.cpp

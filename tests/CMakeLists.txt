@@ -27,9 +27,11 @@ if(TARGET pdr::storage)
   target_link_libraries(pdr_unit_tests PRIVATE pdr::storage)
 endif()
 if(TARGET pdr::server)
-  # server/src: the options table and the session pipeline are internal modules too.
+  # server/src: the options table, the session pipeline and the REST route table are internal
+  # modules too; the route table is checked against docs/openapi.json.
   target_include_directories(pdr_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
-  target_link_libraries(pdr_unit_tests PRIVATE pdr::server)
+  target_link_libraries(pdr_unit_tests PRIVATE pdr::server nlohmann_json::nlohmann_json)
+  target_compile_definitions(pdr_unit_tests PRIVATE PDR_OPENAPI_FILE="${PROJECT_SOURCE_DIR}/docs/openapi.json")
 endif()
 # docs/deployment.md's configuration table is what pdr-server prints (cmake/options-doc.cmake
 # with -DUPDATE=ON rewrites it).

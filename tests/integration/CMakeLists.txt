@@ -19,6 +19,7 @@ if(TARGET pdr-server)
     trajectory_compare.cpp
     phone_test.cpp
     rest_test.cpp
+    rest_routes_test.cpp
     durability_test.cpp
     crash_rounds_test.cpp
     device_clock_test.cpp

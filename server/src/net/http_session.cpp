@@ -1,12 +1,11 @@
 #include "net/http_session.h"
 
 #include <algorithm>
-#include <charconv>
 
 #include "stream/device_connection.h"
 #include "stream/live_connection.h"
 #include "rest/rest_api.h"
-#include "pdr/proto/json_codec.h"
+#include "rest/routes.h"
 #include "pdr/server/http_target.h"
 #include "stream/session_registry.h"
 #include "web_assets.h"
@@ -24,12 +23,12 @@ std::size_t max_connections(const ServerConfig& config) {
   return config.max_sessions + config.max_sessions / 4 + 64;
 }
 
-std::string number_text(double value) {
-  std::array<char, 32> buffer{};
-  const auto end = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value).ptr;
-  return std::string(buffer.data(), end);
+// What this session answers itself: Prometheus, the viewer's files, and the WebSocket paths
+// asked without an upgrade. Everything else is the REST router's, unknown paths included.
+bool served_here(const std::string& path) {
+  return path == "/metrics" || path == "/v1/stream" || live_session_id(path).has_value() ||
+         web::find_asset(path) != nullptr;
 }
-
 
 }  // namespace
 
@@ -102,12 +101,14 @@ void HttpSession::on_read(error_code ec, std::size_t) {
     return;
   }
   add(context_.metrics.http_requests);
-  if (is_rest_path(parse_target(request.target()).path)) return serve_rest(std::move(request));
-  route(std::move(request));
+  if (served_here(parse_target(request.target()).path)) return route(std::move(request));
+  serve_rest(std::move(request));
 }
 
 void HttpSession::serve_rest(Request&& request) {
   const Target target = parse_target(request.target());
+  const RouteMatch match = match_route(request.method_string(), target.path);
+  const bool in_place = match.route != nullptr && (match.route->flags & kInPlace) != 0;
   RestRequest rest{std::string(request.method_string()),
                    target.path,
                    target.query,
@@ -118,56 +119,46 @@ void HttpSession::serve_rest(Request&& request) {
   const unsigned version = request.version();
   const bool keep_alive = request.keep_alive();
   const bool head = request.method() == http::verb::head;
+  if (in_place) return respond(rest_response(RestApi(context_).handle(rest), version, keep_alive, head));
   stream_.expires_never();  // the handler may take a while (an upload, a reprocess)
   asio::post(context_.blocking_pool, [self = shared_from_this(), rest = std::move(rest), version, keep_alive,
                                       head]() mutable {
     RestResponse result = RestApi(self->context_).handle(rest);
     asio::post(self->stream_.get_executor(), [self, result = std::move(result), version, keep_alive, head]() mutable {
-      Response response{static_cast<http::status>(result.status), version};
-      if (!result.content_type.empty()) response.set(http::field::content_type, result.content_type);
-      for (const auto& [name, value] : result.headers) response.set(name, value);
-      response.set(http::field::server, "pdr-server");
-      response.body() = std::move(result.body);
-      response.keep_alive(keep_alive && !self->context_.stopping);
-      if (head) response.body().clear();
-      response.prepare_payload();
-      self->respond(std::move(response));
+      self->respond(self->rest_response(std::move(result), version, keep_alive, head));
     });
   });
+}
+
+HttpSession::Response HttpSession::rest_response(RestResponse&& result, unsigned version, bool keep_alive,
+                                                 bool head) const {
+  Response response{static_cast<http::status>(result.status), version};
+  if (!result.content_type.empty()) response.set(http::field::content_type, result.content_type);
+  for (const auto& [name, value] : result.headers) response.set(name, value);
+  response.set(http::field::server, "pdr-server");
+  response.body() = std::move(result.body);
+  response.keep_alive(keep_alive && !context_.stopping);
+  if (head) response.body().clear();
+  response.prepare_payload();
+  return response;
 }
 
 HttpSession::Response HttpSession::json_error(http::status status, std::string_view code,
                                               std::string_view message, const Request& request) const {
   Response response{status, request.version()};
   response.set(http::field::content_type, "application/json");
-  std::string body = "{\"code\":";
-  proto::append_json_string(body, code);
-  body += ",\"message\":";
-  proto::append_json_string(body, message);
-  body += '}';
-  response.body() = std::move(body);
+  response.body() = error_body(code, message);
   return response;
 }
 
 void HttpSession::route(Request&& request) {
   const Target target = parse_target(request.target());
   const web::Asset* asset = web::find_asset(target.path);
-  const bool known_path = target.path == "/healthz" || target.path == "/metrics" ||
-                          target.path == "/v1/stream" || live_session_id(target.path).has_value() ||
-                          asset != nullptr;
   Response response;
-  if (!known_path) {
-    response = json_error(http::status::not_found, "not_found", "no such path", request);
-  } else if (request.method() != http::verb::get && request.method() != http::verb::head) {
-    response = json_error(http::status::method_not_allowed, "method_not_allowed", "only GET is supported", request);
-  } else if (target.path == "/healthz") {
-    const bool stopping = context_.stopping;
-    response = Response{stopping ? http::status::service_unavailable : http::status::ok, request.version()};
-    response.set(http::field::content_type, "application/json");
-    response.body() = std::string("{\"status\":\"") + (stopping ? "stopping" : "ok") +
-                      "\",\"protocol\":1,\"sessions\":" + std::to_string(context_.registry.size()) +
-                      ",\"connections\":" + std::to_string(context_.connections.size()) +
-                      ",\"uptime_s\":" + number_text(context_.metrics.uptime_s()) + "}";
+  if (request.method() != http::verb::get && request.method() != http::verb::head) {
+    response = json_error(http::status::method_not_allowed, "method_not_allowed",
+                          std::string(request.method_string()) + " is not allowed here (allowed: GET, HEAD)", request);
+    response.set(http::field::allow, "GET, HEAD");
   } else if (asset != nullptr) {
     // The viewer: static bytes built into the binary. The token stays in the page (query or
     // local storage), so the files themselves need none and may be cached briefly.

@@ -1,7 +1,9 @@
-// Internal to pdr::server: a plain HTTP/1.1 connection. Serves /healthz and /metrics (with
-// keep-alive) and hands WebSocket upgrades to DeviceConnection or LiveConnection.
+// Internal to pdr::server: a plain HTTP/1.1 connection (with keep-alive). Serves /metrics and
+// the viewer's files, hands WebSocket upgrades to DeviceConnection or LiveConnection, and every
+// other request to the REST router (rest/routes.h), which runs on the blocking pool but for
+// the rows marked kInPlace (/healthz).
 // Limits at the read site: header 8 KiB, body 1 MiB (max_upload_bytes for POST /v1/recordings),
-// the handshake timeout per request. REST requests run on the blocking pool (rest/rest_api.h).
+// the handshake timeout per request.
 #pragma once
 
 #include <memory>
@@ -10,6 +12,8 @@
 #include "server_context.h"
 
 namespace pdr::server {
+
+struct RestResponse;
 
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
@@ -24,6 +28,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void on_header(error_code ec, std::size_t bytes);
   void on_read(error_code ec, std::size_t bytes);
   void serve_rest(Request&& request);
+  Response rest_response(RestResponse&& result, unsigned version, bool keep_alive, bool head) const;
   void route(Request&& request);
   void upgrade(Request&& request);
   void respond(Response&& response);

@@ -5,39 +5,14 @@
 #include <charconv>
 #include <cmath>
 
-#include "rest/openapi_document.h"
 #include "pdr/proto/json_codec.h"
 #include "pdr/server/http_target.h"
-#include "pdr/server/time_text.h"
-#include "stream/session.h"
-#include "stream/sensor_logger_push.h"
-#include "stream/session_registry.h"
 
 namespace pdr::server {
 
 namespace {
 
 constexpr std::size_t kMaxIdBytes = 128;
-
-std::vector<std::string> split_path(std::string_view path) {
-  std::vector<std::string> parts;
-  while (!path.empty()) {
-    const auto slash = path.find('/');
-    parts.emplace_back(path.substr(0, slash));
-    if (slash == std::string_view::npos) break;
-    path.remove_prefix(slash + 1);
-  }
-  return parts;
-}
-
-// Ids are what the server generates (hex) or a token id: letters, digits, '-' and '_'.
-void check_id(const std::string& id, std::string_view what) {
-  const bool ok = !id.empty() && id.size() <= kMaxIdBytes &&
-                  std::all_of(id.begin(), id.end(), [](char c) {
-                    return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_';
-                  });
-  if (!ok) throw ApiError(400, "bad_id", std::string(what) + " id must be 1-128 letters, digits, '-' or '_'");
-}
 
 std::pair<unsigned, std::string> storage_status(storage::Errc code) {
   using storage::Errc;
@@ -71,25 +46,7 @@ bool origin_allowed(const std::string& allowed, const std::string& origin) {
   return false;
 }
 
-RestResponse readyz(const ServerContext& context) {
-  if (context.database == nullptr) return json_response(200, R"({"status":"ready","database":"none"})");
-  const storage::StoreStats stats = context.database->stats();
-  if (stats.writable && !context.stopping) {
-    return json_response(200, R"({"status":"ready","database":"writable"})");
-  }
-  std::string body = R"({"status":"not_ready","database":)";
-  proto::append_json_string(body, stats.writable ? "writable" : stats.write_error);
-  body += context.stopping ? R"(,"reason":"stopping"})" : R"(,"reason":"the database does not accept writes"})";
-  return json_response(503, std::move(body));
-}
-
 }  // namespace
-
-bool is_rest_path(std::string_view path) {
-  if (path == "/readyz") return true;
-  if (path.substr(0, 4) != "/v1/" || path == "/v1/stream") return false;
-  return !live_session_id(path).has_value();
-}
 
 std::vector<std::pair<std::string, std::string>> query_params(std::string_view query,
                                                               std::initializer_list<std::string_view> allowed) {
@@ -126,13 +83,33 @@ RestResponse json_response(unsigned status, std::string body) {
   return response;
 }
 
-RestResponse error_response(unsigned status, std::string_view code, std::string_view message) {
+std::string error_body(std::string_view code, std::string_view message) {
   std::string body = "{\"code\":";
   proto::append_json_string(body, code);
   body += ",\"message\":";
   proto::append_json_string(body, message);
   body += '}';
-  return json_response(status, std::move(body));
+  return body;
+}
+
+RestResponse error_response(unsigned status, std::string_view code, std::string_view message) {
+  return json_response(status, error_body(code, message));
+}
+
+void check_id(const std::string& id, std::string_view what) {
+  const bool ok = !id.empty() && id.size() <= kMaxIdBytes &&
+                  std::all_of(id.begin(), id.end(), [](char c) {
+                    return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_';
+                  });
+  if (!ok) throw ApiError(400, "bad_id", std::string(what) + " id must be 1-128 letters, digits, '-' or '_'");
+}
+
+const std::string& RestCall::param(std::string_view name) const {
+  static const std::string kNone;
+  for (const auto& [key, value] : params) {
+    if (key == name) return value;
+  }
+  return kNone;
 }
 
 nlohmann::json require_json_body(const RestRequest& request) {
@@ -174,6 +151,12 @@ void require_scope(const Principal& principal, bool has_scope, std::string_view 
   (void)principal;
 }
 
+const std::string& session_id_param(const RestCall& call) {
+  const std::string& id = call.param("id");
+  check_id(id, "session");
+  return id;
+}
+
 storage::SessionInfo require_session(const RestCall& call, const std::string& id) {
   check_id(id, "session");
   std::optional<storage::SessionInfo> info = call.context.database->get_session(id);
@@ -184,10 +167,10 @@ storage::SessionInfo require_session(const RestCall& call, const std::string& id
 RestResponse RestApi::handle(const RestRequest& request) const {
   RestResponse response;
   try {
-    response = request.method == "OPTIONS" ? preflight(request) : route(request);
+    response = route(request);
   } catch (const ApiError& e) {
     response = error_response(e.status(), e.code(), e.what());
-    if (e.status() == 401) response.headers.emplace_back("WWW-Authenticate", "Bearer");
+    response.headers = e.headers();
   } catch (const storage::StorageError& e) {
     const auto [status, code] = storage_status(e.code());
     response = error_response(status, code, std::string(e.code_name()) + ": " + e.what());
@@ -217,119 +200,41 @@ RestResponse RestApi::preflight(const RestRequest& request) const {
   return response;
 }
 
+// 404, then 405, then 401, then 403, the same for every row; the handler runs only after all.
 RestResponse RestApi::route(const RestRequest& request) const {
-  const std::string& method = request.method;
-  const auto only = [&](std::initializer_list<std::string_view> methods) {
-    for (const std::string_view allowed : methods) {
-      if (method == allowed) return;
+  const RouteMatch match = match_route(request.method, request.path);
+  if (!match.path_known) throw ApiError(404, "not_found", "no such path: " + request.path);
+  if (request.method == "OPTIONS") return preflight(request);
+  if (match.route == nullptr) {
+    throw ApiError(405, "method_not_allowed", request.method + " is not allowed here (allowed: " + match.allow + ")",
+                   {{"Allow", match.allow}});
+  }
+  const Route& row = *match.route;
+  Principal principal;  // no scope: what Scope::none handlers see
+  if (row.scope != Scope::none) {
+    principal = authenticate(request, row);
+    if (context_.database == nullptr) {
+      throw ApiError(503, "storage_disabled", "the server runs without a database (no --data-dir, or --storage memory)");
     }
-    std::string list;
-    for (const std::string_view allowed : methods) list += (list.empty() ? "" : ", ") + std::string(allowed);
-    throw ApiError(405, "method_not_allowed", method + " is not allowed here (allowed: " + list + ")");
-  };
-  if (request.path == "/readyz") {
-    only({"GET", "HEAD"});
-    return readyz(context_);
+    if (!has_scope(principal, row.scope)) {
+      throw ApiError(403, "forbidden", "this request needs a token with scope " + std::string(scope_text(row.scope)));
+    }
   }
-  if (request.path == "/v1/openapi.json") {
-    only({"GET", "HEAD"});
-    return json_response(200, std::string(kOpenApiJson));
-  }
-  const std::vector<std::string> segments = split_path(std::string_view(request.path).substr(4));
-  const bool known = !segments.empty() && ((segments[0] == "sessions" && segments.size() <= 4) ||
-                     (segments[0] == "recordings" && segments.size() == 1) ||
-                     (segments[0] == "sensor-logger" && segments.size() == 1) ||
-                     (segments[0] == "tokens" && segments.size() <= 2));
-  if (!known) throw ApiError(404, "not_found", "no such path: " + request.path);
+  return row.handler(RestCall{context_, request, principal, match.params});
+}
 
+Principal RestApi::authenticate(const RestRequest& request, const Route& route) const {
   std::optional<std::string> token = bearer_token(request.authorization);
-  // Sensor Logger's push settings take a URL and little else: its token may ride in the query.
-  if (!token && segments[0] == "sensor-logger") token = query_value(request.query, "token");
+  if (!token && (route.flags & kTokenInQuery) != 0) token = query_value(request.query, "token");
   std::optional<Principal> principal;
   if (token) principal = context_.auth.authenticate(*token);
   else if (context_.auth.open_mode()) principal = context_.auth.authenticate("");
   if (!principal) {
-    throw ApiError(401, "unauthorized", token ? "the bearer token is not valid"
-                                              : "an Authorization: Bearer TOKEN header is required");
+    throw ApiError(401, "unauthorized",
+                   token ? "the bearer token is not valid" : "an Authorization: Bearer TOKEN header is required",
+                   {{"WWW-Authenticate", "Bearer"}});
   }
-  if (context_.database == nullptr) {
-    throw ApiError(503, "storage_disabled", "the server runs without a database (no --data-dir, or --storage memory)");
-  }
-  const RestCall call{context_, request, *principal, segments};
-  const Principal& p = *principal;
-  const std::size_t n = segments.size();
-  if (segments[0] == "tokens") {
-    require_scope(p, p.admin, "admin");
-    if (n == 1) {
-      only({"GET", "POST"});
-      return method == "POST" ? create_token(call) : list_tokens(call);
-    }
-    only({"DELETE"});
-    check_id(segments[1], "token");
-    return revoke_token(call, segments[1]);
-  }
-  if (segments[0] == "sensor-logger") {
-    only({"POST"});
-    require_scope(p, p.ingest, "ingest or admin");
-    return post_sensor_logger(call);
-  }
-  if (segments[0] == "recordings") {
-    only({"POST"});
-    require_scope(p, p.ingest, "ingest or admin");
-    return post_recording(call);
-  }
-  if (n == 1) {
-    only({"GET", "HEAD"});
-    require_scope(p, p.read, "read");
-    return list_sessions(call);
-  }
-  const std::string& id = segments[1];
-  check_id(id, "session");
-  if (n == 2) {
-    only({"GET", "HEAD", "DELETE"});
-    if (method == "DELETE") {
-      require_scope(p, p.admin, "admin");
-      return delete_session(call, id);
-    }
-    require_scope(p, p.read, "read");
-    return get_session(call, id);
-  }
-  const std::string& what = segments[2];
-  if (n == 3 && what == "trajectory") {
-    only({"GET", "HEAD"});
-    require_scope(p, p.read, "read");
-    return get_trajectory(call, id);
-  }
-  if (n == 3 && what == "position") {
-    only({"GET", "HEAD"});
-    require_scope(p, p.read, "read");
-    return get_position(call, id);
-  }
-  if (n == 3 && what == "raw") {
-    only({"GET", "HEAD"});
-    require_scope(p, p.read, "read");
-    return get_raw(call, id);
-  }
-  if (n == 3 && what == "anchor") {
-    only({"PUT"});
-    return put_anchor(call, id);  // admin, or an ingest token of the session's device
-  }
-  if (n == 3 && what == "reprocess") {
-    only({"POST"});
-    require_scope(p, p.admin, "admin");
-    return post_reprocess(call, id);
-  }
-  if (what == "revisions" && n == 3) {
-    only({"GET", "HEAD"});
-    require_scope(p, p.read, "read");
-    return list_revisions(call, id);
-  }
-  if (what == "revisions" && n == 4) {
-    only({"DELETE"});
-    require_scope(p, p.admin, "admin");
-    return delete_revision(call, id, segments[3]);
-  }
-  throw ApiError(404, "not_found", "no such path: " + request.path);
+  return std::move(*principal);
 }
 
 }  // namespace pdr::server

@@ -1,6 +1,8 @@
 // Internal to pdr::server: the REST API (docs/openapi.json) without sockets. HttpSession
 // parses a request, runs RestApi::handle on the blocking pool (handlers read and write the
-// database synchronously) and writes the response back on its strand.
+// database synchronously; rows marked kInPlace run on the network thread) and writes the
+// response back on its strand. The routes are one table (rest/routes.h): the router answers
+// 404, 405 (with Allow), 401 and 403 for every row alike before a handler runs.
 // Errors are JSON `{"code": "...", "message": "..."}` with a stable code (docs/openapi.json).
 #pragma once
 
@@ -13,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "rest/routes.h"
 #include "server_context.h"
 #include "pdr/proto/stream_messages.h"
 
@@ -35,22 +38,23 @@ struct RestResponse {
   std::vector<std::pair<std::string, std::string>> headers;
 };
 
-/// Thrown inside handlers; becomes a JSON error response.
+using HeaderList = std::vector<std::pair<std::string, std::string>>;
+
+/// Thrown inside the router and the handlers; RestApi::handle turns it into the JSON error
+/// response (with `headers`, such as a 405's Allow).
 class ApiError : public std::runtime_error {
  public:
-  ApiError(unsigned status, std::string code, const std::string& message)
-      : std::runtime_error(message), status_(status), code_(std::move(code)) {}
+  ApiError(unsigned status, std::string code, const std::string& message, HeaderList headers = {})
+      : std::runtime_error(message), status_(status), code_(std::move(code)), headers_(std::move(headers)) {}
   unsigned status() const { return status_; }
   const std::string& code() const { return code_; }
+  const HeaderList& headers() const { return headers_; }
 
  private:
   unsigned status_;
   std::string code_;
+  HeaderList headers_;
 };
-
-/// Whether `path` is served by RestApi (everything under /v1/ but the WebSocket endpoints,
-/// and /readyz).
-bool is_rest_path(std::string_view path);
 
 /// The query string as (key, value) pairs, percent-decoded; ApiError 400 for a key not in
 /// `allowed` or given twice.
@@ -65,39 +69,53 @@ class RestApi {
 
  private:
   RestResponse route(const RestRequest& request) const;
+  Principal authenticate(const RestRequest& request, const Route& route) const;
   void add_cors(const RestRequest& request, RestResponse& response) const;
   RestResponse preflight(const RestRequest& request) const;
 
   ServerContext& context_;
 };
 
-// Handlers, one file per area (rest_sessions.cpp, rest_trajectory.cpp, rest_data.cpp,
-// rest_tokens.cpp). `segments` are the path's parts after /v1/.
+// Handlers, one file per area (rest_health.cpp, rest_sessions.cpp, rest_trajectory.cpp,
+// rest_data.cpp, rest_tokens.cpp), each a row of the table in routes.cpp. The router has
+// checked the method and the scope; the handler checks everything else.
 struct RestCall {
   ServerContext& context;
   const RestRequest& request;
-  const Principal& principal;
-  const std::vector<std::string>& segments;
+  const Principal& principal;  ///< no scope at all on Scope::none routes
+  const PathParams& params;    ///< the pattern's `{name}` segments
+  /// The `{name}` segment of the path ("" if the pattern has none).
+  const std::string& param(std::string_view name) const;
 };
 
+RestResponse healthz(const RestCall& call);
+RestResponse readyz(const RestCall& call);
+RestResponse openapi_document(const RestCall& call);
 RestResponse list_sessions(const RestCall& call);
-RestResponse get_session(const RestCall& call, const std::string& id);
-RestResponse delete_session(const RestCall& call, const std::string& id);
-RestResponse put_anchor(const RestCall& call, const std::string& id);
-RestResponse get_position(const RestCall& call, const std::string& id);
-RestResponse list_revisions(const RestCall& call, const std::string& id);
-RestResponse delete_revision(const RestCall& call, const std::string& id, const std::string& revision);
-RestResponse get_trajectory(const RestCall& call, const std::string& id);
-RestResponse get_raw(const RestCall& call, const std::string& id);
-RestResponse post_reprocess(const RestCall& call, const std::string& id);
+RestResponse get_session(const RestCall& call);
+RestResponse delete_session(const RestCall& call);
+RestResponse put_anchor(const RestCall& call);
+RestResponse get_position(const RestCall& call);
+RestResponse list_revisions(const RestCall& call);
+RestResponse delete_revision(const RestCall& call);
+RestResponse get_trajectory(const RestCall& call);
+RestResponse get_raw(const RestCall& call);
+RestResponse post_reprocess(const RestCall& call);
 RestResponse post_recording(const RestCall& call);
 RestResponse create_token(const RestCall& call);
 RestResponse list_tokens(const RestCall& call);
-RestResponse revoke_token(const RestCall& call, const std::string& id);
+RestResponse revoke_token(const RestCall& call);
 
 // Shared helpers (rest_api.cpp).
 RestResponse json_response(unsigned status, std::string body);
+/// The one error body of the server, REST or not: `{"code":"...","message":"..."}`.
+std::string error_body(std::string_view code, std::string_view message);
 RestResponse error_response(unsigned status, std::string_view code, std::string_view message);
+/// Ids are what the server generates (hex) or a token id: 1-128 letters, digits, '-' and '_'
+/// (ApiError 400 bad_id naming `what` otherwise).
+void check_id(const std::string& id, std::string_view what);
+/// The path's `{id}`, checked as a session id first thing (ApiError 400 bad_id).
+const std::string& session_id_param(const RestCall& call);
 /// The stored session or ApiError 404.
 storage::SessionInfo require_session(const RestCall& call, const std::string& id);
 /// The session as JSON (one object).

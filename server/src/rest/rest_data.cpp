@@ -89,7 +89,8 @@ json counts_json(const Counts& counts) {
 
 }  // namespace
 
-RestResponse get_raw(const RestCall& call, const std::string& id) {
+RestResponse get_raw(const RestCall& call) {
+  const std::string& id = session_id_param(call);
   query_params(call.request.query, {});
   const storage::SessionInfo info = require_session(call, id);
   if (info.raw_purged_unix_us) {
@@ -130,7 +131,8 @@ RestResponse get_raw(const RestCall& call, const std::string& id) {
   return response;
 }
 
-RestResponse post_reprocess(const RestCall& call, const std::string& id) {
+RestResponse post_reprocess(const RestCall& call) {
+  const std::string& id = session_id_param(call);
   query_params(call.request.query, {});
   const storage::SessionInfo info = require_session(call, id);
   if (info.raw_purged_unix_us) throw ApiError(410, "raw_purged", "retention removed this session's raw samples");

@@ -114,12 +114,14 @@ RestResponse list_sessions(const RestCall& call) {
   return json_response(200, std::move(body));
 }
 
-RestResponse get_session(const RestCall& call, const std::string& id) {
+RestResponse get_session(const RestCall& call) {
+  const std::string& id = session_id_param(call);
   query_params(call.request.query, {});
   return json_response(200, session_json(call.context, require_session(call, id)));
 }
 
-RestResponse delete_session(const RestCall& call, const std::string& id) {
+RestResponse delete_session(const RestCall& call) {
+  const std::string& id = session_id_param(call);
   query_params(call.request.query, {});
   require_session(call, id);
   if (call.context.registry.find(id)) {
@@ -131,7 +133,8 @@ RestResponse delete_session(const RestCall& call, const std::string& id) {
   return response;
 }
 
-RestResponse put_anchor(const RestCall& call, const std::string& id) {
+RestResponse put_anchor(const RestCall& call) {
+  const std::string& id = session_id_param(call);
   query_params(call.request.query, {});
   const storage::SessionInfo info = require_session(call, id);
   const Principal& p = call.principal;
@@ -160,7 +163,8 @@ RestResponse put_anchor(const RestCall& call, const std::string& id) {
   return json_response(200, session_json(call.context, require_session(call, id)));
 }
 
-RestResponse get_position(const RestCall& call, const std::string& id) {
+RestResponse get_position(const RestCall& call) {
+  const std::string& id = session_id_param(call);
   query_params(call.request.query, {});
   const storage::SessionInfo info = require_session(call, id);
   std::optional<Pose> pose;
@@ -190,7 +194,8 @@ RestResponse get_position(const RestCall& call, const std::string& id) {
   return json_response(200, std::move(body));
 }
 
-RestResponse list_revisions(const RestCall& call, const std::string& id) {
+RestResponse list_revisions(const RestCall& call) {
+  const std::string& id = session_id_param(call);
   query_params(call.request.query, {});
   require_session(call, id);
   json revisions = json::array();
@@ -204,7 +209,9 @@ RestResponse list_revisions(const RestCall& call, const std::string& id) {
   return json_response(200, json{{"session_id", id}, {"revisions", revisions}}.dump());
 }
 
-RestResponse delete_revision(const RestCall& call, const std::string& id, const std::string& revision) {
+RestResponse delete_revision(const RestCall& call) {
+  const std::string& id = session_id_param(call);
+  const std::string& revision = call.param("revision");
   query_params(call.request.query, {});
   require_session(call, id);
   const auto number = static_cast<std::int32_t>(number_param("revision", revision, 1, 1e9));

@@ -65,7 +65,9 @@ RestResponse list_tokens(const RestCall& call) {
   return json_response(200, json{{"tokens", tokens}}.dump());
 }
 
-RestResponse revoke_token(const RestCall& call, const std::string& id) {
+RestResponse revoke_token(const RestCall& call) {
+  const std::string& id = call.param("id");
+  check_id(id, "token");
   query_params(call.request.query, {});
   if (!call.context.database->revoke_token(id)) throw ApiError(404, "token_not_found", "no live token with id " + id);
   call.context.auth.clear_cache();

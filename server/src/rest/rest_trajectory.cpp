@@ -21,7 +21,8 @@ std::int64_t time_param(const std::string& key, const std::string& value) {
 
 }  // namespace
 
-RestResponse get_trajectory(const RestCall& call, const std::string& id) {
+RestResponse get_trajectory(const RestCall& call) {
+  const std::string& id = session_id_param(call);
   std::optional<std::int64_t> from_unix_us;
   std::optional<std::int64_t> to_unix_us;
   std::string format = "json";
