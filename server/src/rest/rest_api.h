@@ -31,14 +31,14 @@ struct RestRequest {
   std::string body;
 };
 
+using HeaderList = std::vector<std::pair<std::string, std::string>>;
+
 struct RestResponse {
   unsigned status = 200;
   std::string content_type = "application/json";
   std::string body;
-  std::vector<std::pair<std::string, std::string>> headers;
+  HeaderList headers;
 };
-
-using HeaderList = std::vector<std::pair<std::string, std::string>>;
 
 /// Thrown inside the router and the handlers; RestApi::handle turns it into the JSON error
 /// response (with `headers`, such as a 405's Allow).
