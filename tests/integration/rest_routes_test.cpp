@@ -43,8 +43,8 @@ std::vector<Operation> documented_operations() {
 
 // Ids that pass the id check but name nothing: the router answers before any look-up.
 std::string concrete(std::string path) {
-  for (const auto& [name, value] : {std::pair<std::string, std::string>{"{id}", "0123456789abcdef0123456789abcdef"},
-                                    {"{revision}", "2"}}) {
+  for (const auto& [name, value] :
+       {std::pair<std::string, std::string>{"{id}", "0123456789abcdef0123456789abcdef"}, {"{revision}", "2"}}) {
     for (auto at = path.find(name); at != std::string::npos; at = path.find(name)) path.replace(at, name.size(), value);
   }
   return path;
@@ -106,8 +106,8 @@ std::string RestRoutes::ingest_;
 
 TEST_F(RestRoutes, AnUnknownPathIs404BeforeAnyToken) {
   HttpClient anonymous(server_->port());
-  for (const char* path : {"/nothing", "/v1/nothing", "/v1/sessions/abc/nothing", "/v1/sessions/a/revisions/1/x",
-                           "/v1/tokens/a/b"}) {
+  for (const char* path :
+       {"/nothing", "/v1/nothing", "/v1/sessions/abc/nothing", "/v1/sessions/a/revisions/1/x", "/v1/tokens/a/b"}) {
     EXPECT_TRUE(is_error(anonymous.get(path), 404, "not_found")) << path;
     EXPECT_TRUE(is_error(anonymous.request("DELETE", path), 404, "not_found")) << path;
   }

@@ -2,11 +2,11 @@
 
 #include <algorithm>
 
-#include "stream/device_connection.h"
-#include "stream/live_connection.h"
+#include "pdr/server/http_target.h"
 #include "rest/rest_api.h"
 #include "rest/routes.h"
-#include "pdr/server/http_target.h"
+#include "stream/device_connection.h"
+#include "stream/live_connection.h"
 #include "stream/session_registry.h"
 #include "web_assets.h"
 

@@ -97,10 +97,9 @@ RestResponse error_response(unsigned status, std::string_view code, std::string_
 }
 
 void check_id(const std::string& id, std::string_view what) {
-  const bool ok = !id.empty() && id.size() <= kMaxIdBytes &&
-                  std::all_of(id.begin(), id.end(), [](char c) {
-                    return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_';
-                  });
+  const bool ok = !id.empty() && id.size() <= kMaxIdBytes && std::all_of(id.begin(), id.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_';
+  });
   if (!ok) throw ApiError(400, "bad_id", std::string(what) + " id must be 1-128 letters, digits, '-' or '_'");
 }
 
@@ -214,7 +213,8 @@ RestResponse RestApi::route(const RestRequest& request) const {
   if (row.scope != Scope::none) {
     principal = authenticate(request, row);
     if (context_.database == nullptr) {
-      throw ApiError(503, "storage_disabled", "the server runs without a database (no --data-dir, or --storage memory)");
+      throw ApiError(503, "storage_disabled",
+                     "the server runs without a database (no --data-dir, or --storage memory)");
     }
     if (!has_scope(principal, row.scope)) {
       throw ApiError(403, "forbidden", "this request needs a token with scope " + std::string(scope_text(row.scope)));

@@ -15,9 +15,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pdr/proto/stream_messages.h"
 #include "rest/routes.h"
 #include "server_context.h"
-#include "pdr/proto/stream_messages.h"
 
 namespace pdr::server {
 

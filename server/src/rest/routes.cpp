@@ -9,6 +9,8 @@ namespace pdr::server {
 namespace {
 
 // The whole REST API. Keep it in the order of docs/openapi.json.
+// The table is read by its columns: kept aligned by hand.
+// clang-format off
 constexpr Route kRoutes[] = {
     {"GET",    "/readyz",                                Scope::none,   readyz},
     {"GET",    "/healthz",                               Scope::none,   healthz, kInPlace},
@@ -30,6 +32,7 @@ constexpr Route kRoutes[] = {
     {"POST",   "/v1/tokens",                             Scope::admin,  create_token},
     {"DELETE", "/v1/tokens/{id}",                        Scope::admin,  revoke_token},
 };
+// clang-format on
 
 // Splits at '/' after the leading one: "/v1/a/" -> {"v1", "a", ""}.
 std::vector<std::string_view> segments_of(std::string_view path) {
@@ -75,22 +78,32 @@ std::span<const Route> rest_routes() { return kRoutes; }
 
 std::string_view scope_text(Scope scope) {
   switch (scope) {
-    case Scope::none: return "none";
-    case Scope::read: return "read";
-    case Scope::ingest: return "ingest or admin";
-    case Scope::device: return "admin, or ingest for the session's device";
-    case Scope::admin: return "admin";
+    case Scope::none:
+      return "none";
+    case Scope::read:
+      return "read";
+    case Scope::ingest:
+      return "ingest or admin";
+    case Scope::device:
+      return "admin, or ingest for the session's device";
+    case Scope::admin:
+      return "admin";
   }
   return "admin";
 }
 
 bool has_scope(const Principal& principal, Scope scope) {
   switch (scope) {
-    case Scope::none: return true;
-    case Scope::read: return principal.read;
-    case Scope::ingest: return principal.ingest;
-    case Scope::device: return principal.admin || principal.ingest;
-    case Scope::admin: return principal.admin;
+    case Scope::none:
+      return true;
+    case Scope::read:
+      return principal.read;
+    case Scope::ingest:
+      return principal.ingest;
+    case Scope::device:
+      return principal.admin || principal.ingest;
+    case Scope::admin:
+      return principal.admin;
   }
   return false;
 }

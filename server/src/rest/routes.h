@@ -58,7 +58,6 @@ struct RouteMatch {
 
 /// The row of `routes` whose pattern matches `path` (percent-decoded) and whose method is
 /// `method`; the first such row when several match.
-RouteMatch match_route(std::string_view method, std::string_view path,
-                       std::span<const Route> routes = rest_routes());
+RouteMatch match_route(std::string_view method, std::string_view path, std::span<const Route> routes = rest_routes());
 
 }  // namespace pdr::server

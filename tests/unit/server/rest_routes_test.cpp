@@ -4,7 +4,9 @@
 
 #include <cctype>
 #include <fstream>
+#include <iostream>
 #include <map>
+#include <random>
 #include <string>
 #include <utility>
 
@@ -112,6 +114,55 @@ TEST(RestRoutes, HeadIsAnsweredByTheGetRow) {
   ASSERT_NE(head.route, nullptr);
   EXPECT_EQ(head.route->method, "GET");
   EXPECT_EQ(match_route("HEAD", "/v1/recordings").route, nullptr) << "no GET row, so no HEAD";
+}
+
+// The pattern with each `{name}` replaced by its parameter: the path the match came from.
+std::string rebuilt(const Route& route, const PathParams& params) {
+  std::string path(route.pattern);
+  for (const auto& [name, value] : params) {
+    const std::string brace = "{" + name + "}";
+    path.replace(path.find(brace), brace.size(), value);
+  }
+  return path;
+}
+
+TEST(RestRoutes, MutatedPathsMatchOnlyWhatTheirRowRebuilds) {
+  // GIVEN every pattern with its braces filled, mutated by a fixed-seed loop
+  std::vector<std::string> seeds;
+  for (const Route& route : rest_routes()) {
+    std::string seed(route.pattern);
+    for (auto at = seed.find('{'); at != std::string::npos; at = seed.find('{')) {
+      seed.replace(at, seed.find('}') - at + 1, "x1");
+    }
+    seeds.push_back(seed);
+  }
+  std::mt19937_64 rng(1216);
+  const std::string kInteresting = "/{}%?abc019-_ ";
+  std::size_t matched = 0;
+  for (int iteration = 0; iteration < 20000; ++iteration) {
+    std::string path = seeds[rng() % seeds.size()];
+    for (std::size_t edits = 1 + rng() % 3; edits > 0; --edits) {
+      const std::size_t at = rng() % (path.size() + 1);
+      if (rng() % 2) {
+        path.insert(at, 1, kInteresting[rng() % kInteresting.size()]);
+      } else if (at < path.size()) {
+        path.erase(at, 1 + rng() % 4);
+      }
+    }
+    const char* method = rng() % 2 ? "GET" : "DELETE";
+    // WHEN it is matched THEN a row's parameters hold no '/' and put back give the same path
+    const RouteMatch match = match_route(method, path);
+    if (match.route == nullptr) {
+      EXPECT_EQ(match.path_known, !match.allow.empty()) << path;
+      continue;
+    }
+    ++matched;
+    EXPECT_EQ(match.route->method, method) << path;
+    for (const auto& [name, value] : match.params) EXPECT_EQ(value.find('/'), std::string::npos) << path;
+    EXPECT_EQ(rebuilt(*match.route, match.params), path);
+  }
+  std::cout << "routes: " << matched << " of 20000 mutated paths matched a row\n";
+  EXPECT_GT(matched, 0u);
 }
 
 // A row run in place blocks a network thread for its whole handler; a token in a URL ends up in
