@@ -15,6 +15,7 @@ configure_file(src/rest/openapi_document.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/open
 add_library(pdr_server
   ${CMAKE_CURRENT_BINARY_DIR}/openapi_document.cpp
   src/auth.cpp
+  src/failure_limiter.cpp
   src/config.cpp
   src/log.cpp
   src/metrics.cpp

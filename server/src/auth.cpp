@@ -59,6 +59,29 @@ void Authenticator::clear_cache() const {
   cache_.clear();
 }
 
+std::optional<Principal> Authenticator::cached(std::string_view token) const {
+  if (!config_.token.empty() && token_accepted(config_, token)) return authenticate(token);
+  if (token.empty()) return std::nullopt;
+  const std::string key = storage::sha256_hex(token);
+  std::lock_guard lock(mutex_);
+  if (const auto it = cache_.find(key); it != cache_.end() && it->second.expires > Clock::now()) {
+    return it->second.principal;
+  }
+  return std::nullopt;
+}
+
+Authenticator::Attempt Authenticator::authenticate_from(std::string_view address, std::string_view token) const {
+  if (open_mode()) return {authenticate(token), std::chrono::seconds(0)};
+  const auto now = Clock::now();
+  if (const std::chrono::seconds refused = failures_.refused_for(address, now); refused.count() > 0) {
+    std::optional<Principal> known = cached(token);
+    return {std::move(known), known ? std::chrono::seconds(0) : refused};
+  }
+  std::optional<Principal> principal = authenticate(token);
+  if (!principal) failures_.failed(address, now);
+  return {std::move(principal), std::chrono::seconds(0)};
+}
+
 std::optional<Principal> Authenticator::authenticate(std::string_view token) const {
   if (!config_.token.empty() && token_accepted(config_, token)) {
     Principal legacy;

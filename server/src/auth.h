@@ -17,6 +17,7 @@
 #include <string_view>
 #include <unordered_map>
 
+#include "failure_limiter.h"
 #include "pdr/server/config.h"
 #include "pdr/storage/store.h"
 
@@ -38,6 +39,14 @@ class Authenticator {
   /// nullopt when the token is not valid. Reads the store on a cache miss (may throw
   /// StorageError: the caller answers 503).
   std::optional<Principal> authenticate(std::string_view token) const;
+  /// authenticate() for a request from `address` (its IP as text), with failed attempts
+  /// limited per address (FailureLimiter): while the address is refused only a recently
+  /// accepted (cached) token passes, and retry_after says for how long.
+  struct Attempt {
+    std::optional<Principal> principal;
+    std::chrono::seconds retry_after{0};  ///< > 0: refused without looking at the token
+  };
+  Attempt authenticate_from(std::string_view address, std::string_view token) const;
   /// Forgets cached look-ups (after a revocation: it takes effect at once).
   void clear_cache() const;
   /// --no-auth: every request is admitted with every scope.
@@ -48,8 +57,11 @@ class Authenticator {
     Principal principal;
     std::chrono::steady_clock::time_point expires;
   };
+  std::optional<Principal> cached(std::string_view token) const;
+
   const ServerConfig& config_;
   const storage::Store* store_;
+  mutable FailureLimiter failures_;
   mutable std::mutex mutex_;
   mutable std::unordered_map<std::string, Cached> cache_;  ///< by SHA-256 hex of the token
 };

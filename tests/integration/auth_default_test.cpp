@@ -10,6 +10,7 @@
 
 #include "http_client.h"
 #include "process.h"
+#include "protocol_client.h"
 #include "sensor_logger_files.h"
 
 namespace pdr::test {
@@ -110,6 +111,48 @@ TEST(NoOpenDoor, ATokenInAQueryStringNeverReachesTheLog) {
   // THEN the secret is in neither stream
   EXPECT_EQ(server.child.stderr_text().find(secret), std::string::npos) << server.child.stderr_text();
   EXPECT_EQ(server.child.stdout_text().find(secret), std::string::npos);
+}
+
+TEST(BadTokens, InALoopAreRefusedPerAddressWhileKnownTokensPassAndNoneIsLogged) {
+  // GIVEN a server and a device that has used its (valid) token
+  ServerProcess server;
+  ASSERT_TRUE(server.started()) << server.transcript();
+  HttpClient known(server.port(), ServerProcess::kToken);
+  ASSERT_EQ(known.get("/v1/sessions").status, 200u);
+
+  // WHEN one address tries 30 wrong tokens in a row
+  HttpClient guesser(server.port());
+  std::vector<unsigned> statuses;
+  std::string retry_after;
+  for (int i = 0; i < 30; ++i) {
+    guesser.set_token("guess-" + std::to_string(i) + "-7d1f");
+    const HttpResponse answer = guesser.get("/v1/sessions");
+    statuses.push_back(answer.status);
+    if (answer.status == 429) retry_after = answer.header("retry-after");
+  }
+
+  // THEN the first 20 are looked at (401) and the rest refused unseen (429, Retry-After)
+  for (int i = 0; i < 30; ++i) EXPECT_EQ(statuses[i], i < 20 ? 401u : 429u) << "attempt " << i;
+  EXPECT_FALSE(retry_after.empty());
+  EXPECT_GT(std::stoi(retry_after), 0);
+  // ... a device's hello from that address with a wrong token too, saying why
+  TestDevice device(server.port());
+  proto::Hello hello = make_hello("guessing-device");
+  hello.token = "guess-ws-7d1f";
+  EXPECT_FALSE(device.open(hello));
+  ASSERT_FALSE(device.errors().empty()) << device.describe();
+  EXPECT_EQ(device.errors().front().code, "unauthorized");
+  EXPECT_NE(device.errors().front().message.find("too many invalid tokens"), std::string::npos);
+  // ... while the known token still works from the same address, and health answers
+  EXPECT_EQ(known.get("/v1/sessions").status, 200u);
+  EXPECT_TRUE(serves_a_session(server.port()));
+  HttpClient anonymous(server.port());
+  EXPECT_EQ(anonymous.get("/healthz").status, 200u);
+
+  // THEN no guess reached the log
+  server.terminate(30s);
+  server.join_output();
+  EXPECT_EQ(server.stderr_text().find("guess-"), std::string::npos) << server.stderr_text();
 }
 
 }  // namespace

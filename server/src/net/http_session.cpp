@@ -115,7 +115,8 @@ void HttpSession::serve_rest(Request&& request) {
                    std::string(request[http::field::authorization]),
                    std::string(request[http::field::origin]),
                    std::string(request[http::field::content_type]),
-                   std::move(request.body())};
+                   std::move(request.body()),
+                   remote_address(stream_.socket())};
   const unsigned version = request.version();
   const bool keep_alive = request.keep_alive();
   const bool head = request.method() == http::verb::head;

@@ -63,6 +63,8 @@ class WsConnection : public Closable, public std::enable_shared_from_this<WsConn
   ServerContext& context() { return context_; }
   const ServerConfig& config() const { return context_.config; }
   asio::any_io_executor executor() { return ws_.get_executor(); }
+  /// The peer's IP address as text ("" once the socket is gone).
+  std::string peer_address() const { return remote_address(ws_.next_layer().next_layer().socket()); }
 
  private:
   struct Outgoing {

@@ -227,8 +227,18 @@ Principal RestApi::authenticate(const RestRequest& request, const Route& route) 
   std::optional<std::string> token = bearer_token(request.authorization);
   if (!token && (route.flags & kTokenInQuery) != 0) token = query_value(request.query, "token");
   std::optional<Principal> principal;
-  if (token) principal = context_.auth.authenticate(*token);
-  else if (context_.auth.open_mode()) principal = context_.auth.authenticate("");
+  if (token) {
+    Authenticator::Attempt attempt = context_.auth.authenticate_from(request.remote_address, *token);
+    if (attempt.retry_after.count() > 0) {
+      const std::string seconds = std::to_string(attempt.retry_after.count());
+      throw ApiError(429, "too_many_requests",
+                     "too many invalid tokens from this address: refused for " + seconds + " s",
+                     {{"Retry-After", seconds}});
+    }
+    principal = std::move(attempt.principal);
+  } else if (context_.auth.open_mode()) {
+    principal = context_.auth.authenticate("");
+  }
   if (!principal) {
     throw ApiError(401, "unauthorized",
                    token ? "the bearer token is not valid" : "an Authorization: Bearer TOKEN header is required",

@@ -29,6 +29,7 @@ struct RestRequest {
   std::string origin;
   std::string content_type;
   std::string body;
+  std::string remote_address;  ///< the peer's IP as text: bad tokens are limited per address
 };
 
 using HeaderList = std::vector<std::pair<std::string, std::string>>;

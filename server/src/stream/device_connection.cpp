@@ -114,6 +114,7 @@ void DeviceConnection::refuse(const proto::Hello& hello, proto::ErrorCode code, 
   log::Event(code == proto::ErrorCode::storage_unavailable ? log::Level::warn : log::Level::info, "session_refused")
       .field("device", hello.device_id)
       .field("session", hello.session_id.value_or(""))
+      .field("address", peer_address())
       .field("code", proto::to_string(code))
       .field("reason", message);
   send_fatal(code, message);
@@ -122,7 +123,15 @@ void DeviceConnection::refuse(const proto::Hello& hello, proto::ErrorCode code, 
 void DeviceConnection::handle_hello(const proto::Hello& hello) {
   std::optional<Principal> principal;
   try {
-    principal = context().auth.authenticate(hello.token);
+    Authenticator::Attempt attempt = context().auth.authenticate_from(peer_address(), hello.token);
+    if (attempt.retry_after.count() > 0) {
+      // The wire keeps its code (a client stops on unauthorized either way); the text says why.
+      refuse(hello, proto::ErrorCode::unauthorized,
+             "too many invalid tokens from this address: refused for " +
+                 std::to_string(attempt.retry_after.count()) + " s");
+      return;
+    }
+    principal = std::move(attempt.principal);
   } catch (const std::exception&) {
     refuse(hello, proto::ErrorCode::storage_unavailable, "cannot check the token: the database is unavailable");
     return;
