@@ -8,6 +8,8 @@
 #   tests/bench/alloc_per_frame.sh [BUILD_DIR]     (default: build/release)
 # Environment: SESSIONS (200), BATCH (25), SHORT_S (4), LONG_S (12), LOADGEN_ARGS (extra
 #   pdr-loadgen flags, e.g. "--ack-interval-ms 250 --output-rate-hz 4"), SERVER_ARGS.
+# Writes tests/bench/results/alloc_per_frame.tsv (tests/bench/results.sh); with other
+# LOADGEN_ARGS set RESULTS_NAME (e.g. alloc_per_frame-coalesced) to keep the default file.
 set -euo pipefail
 [[ -n ${DEBUG_BENCH:-} ]] && set -x
 
@@ -20,6 +22,11 @@ command -v heaptrack >/dev/null || { echo "alloc_per_frame.sh: heaptrack not ins
 # shellcheck source=tests/bench/bench_server.sh
 source "$(dirname "${BASH_SOURCE[0]}")/bench_server.sh"
 bench_init alloc_per_frame.sh "$build_dir" pdr-alloc
+# shellcheck source=tests/bench/results.sh
+source "$(dirname "${BASH_SOURCE[0]}")/results.sh"
+# Noise floors stated between rounds: 10 % outside SQLite (one figure, 25.4-28.2 over code
+# changes), 100 % for SQLite's own (its page cache follows commit timing: 5.2 -> 10.0).
+noise_pct=10 noise_sqlite_pct=100
 
 # profile DURATION: one heaptrack'ed server run; leaves $work/DURATION.stacks (flame-graph
 # stacks, allocation counts) and prints the frames loadgen sent.
@@ -53,6 +60,8 @@ profile() {
 # count DURATION PATTERN: allocations whose backtrace matches PATTERN (awk regex; "" = all).
 count() { awk -v p="$2" '{ n = $NF } p == "" || $0 ~ p { t += n } END { print t + 0 }' "$work/$1.stacks"; }
 
+results_begin alloc_per_frame "full: ${long_s} s minus ${short_s} s runs, $sessions sessions" \
+  "SESSIONS=$sessions BATCH=$batch SHORT_S=$short_s LONG_S=$long_s LOADGEN_ARGS=\"${LOADGEN_ARGS:-}\" tests/bench/alloc_per_frame.sh BUILD_DIR"
 frames_short=$(profile "$short_s")
 frames_long=$(profile "$long_s")
 frames=$((frames_long - frames_short))
@@ -64,7 +73,15 @@ echo "pdr-server heap allocations per frame: $sessions sessions, $batch samples/
 echo "  ${long_s} s minus ${short_s} s runs ($frames frames), loadgen flags: ${LOADGEN_ARGS:-none}"
 total=$(per_frame "")
 sqlite=$(per_frame "sqlite3")
-echo "allocations_per_frame=$total sqlite_internal=$sqlite pdr_and_libraries=$(awk -v t="$total" -v s="$sqlite" 'BEGIN { printf "%.1f", t - s }') append_frame=$(per_frame "StorageSessionStore::append_frame")"
+outside=$(awk -v t="$total" -v s="$sqlite" 'BEGIN { printf "%.1f", t - s }')
+append=$(per_frame "StorageSessionStore::append_frame")
+echo "allocations_per_frame=$total sqlite_internal=$sqlite pdr_and_libraries=$outside append_frame=$append"
+results_row allocations_per_frame "$total" allocations "$noise_pct" 1
+results_row sqlite_internal "$sqlite" allocations "$noise_sqlite_pct" 1
+results_row pdr_and_libraries "$outside" allocations "$noise_pct" 1
+results_row append_frame "$append" allocations "$noise_pct" 1
+results_row frames "$frames" frames - 1
+results_end
 echo "top call sites (innermost pdr or library frame named in the backtrace), per frame:"
 # The innermost named function of each stack that is not the allocator itself.
 for d in "$short_s" "$long_s"; do

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Load figures: pdr-loadgen against pdr-server, both on this machine.
 #   tests/bench/loadgen.sh [BUILD_DIR]      (default: build/release)
-# Environment (session counts are lists; "" skips a scenario): RUNS (3), DURATION_S (30),
+# Environment (session counts are lists; "" skips a scenario): QUICK=1 (a short iteration: 1 run
+#   of 10 s, binary 1,000 2,000 5,000, JSON 1,000 2,000, latency 2,500, memory 2,000), RUNS (3), DURATION_S (30),
 #   BINARY_SESSIONS ("5000 10000"), JSON_SESSIONS (2000),
 #   LATENCY_SESSIONS (2500), MEMORY_SESSIONS (2000; "" skips), SERVER_ARGS (extra pdr-server
 #   flags), LOADGEN_ARGS (extra flags), LOADGEN_EXE (another pdr-loadgen binary to drive the load).
@@ -11,9 +12,16 @@
 # p50/p99/max: frame sent to its first pose; ack_p99: frame sent to the ack that covers it.
 # Memory: pdr-server's resident set before the sessions and while MEMORY_SESSIONS are open,
 # idle (hello only, no frames) and active (streaming binary frames), per session.
+# Beside what it prints it writes tests/bench/results/loadgen.tsv (tests/bench/results.sh), with
+# the load indicator of the machine: BM_KernelLoopbackMessage (pdr_bench, when built), one
+# loopback TCP message sent and read, 4.1 us on an idle VM.
 set -euo pipefail
 
 build_dir=${1:-build/release}
+if [[ ${QUICK:-0} == 1 ]]; then
+  : "${RUNS:=1}" "${DURATION_S:=10}" "${BINARY_SESSIONS=1000 2000 5000}" "${JSON_SESSIONS=1000 2000}"
+  : "${LATENCY_SESSIONS=2500}" "${MEMORY_SESSIONS=2000}"
+fi
 runs=${RUNS:-3}
 duration_s=${DURATION_S:-30}
 binary_sessions=${BINARY_SESSIONS-"5000 10000"}
@@ -23,6 +31,12 @@ memory_sessions=${MEMORY_SESSIONS-2000}
 # shellcheck source=tests/bench/bench_server.sh
 source "$(dirname "${BASH_SOURCE[0]}")/bench_server.sh"
 bench_init loadgen.sh "$build_dir" pdr-bench
+# shellcheck source=tests/bench/results.sh
+source "$(dirname "${BASH_SOURCE[0]}")/results.sh"
+# Noise floors stated for one figure between rounds on this shared machine (docs/performance.md):
+# accepted and sent samples/s at saturation moved 10-30 % between 3-run medians, p99 latency
+# 2-5x (6 -> 15 -> 28 ms at 1,000 sessions), memory per session ~5 %.
+noise_rate_pct=15 noise_latency_pct=200 noise_memory_pct=10
 
 # run_scenario NAME SESSIONS ENCODING: RUNS runs, then one line of medians.
 run_scenario() {
@@ -55,6 +69,14 @@ run_scenario() {
     "$name" "$sessions" "$sustained" "$runs" "$(median "${sent[@]}")" "$(median "${accepted[@]}")" \
     "$(median "${unacked[@]}")" "$(median "${p50[@]}")" "$(median "${p99[@]}")" \
     "$(median "${pmax[@]}")" "$(median "${ack99[@]}")" "${errors:-none}"
+  local key=$name.$sessions
+  results_row "$key.sustained_runs" "$sustained" runs - "$runs"
+  results_row "$key.sent_samples_per_s" "$(median "${sent[@]}")" samples/s "$(results_noise "$noise_rate_pct" "${sent[@]}")" "$runs"
+  results_row "$key.accepted_samples_per_s" "$(median "${accepted[@]}")" samples/s "$(results_noise "$noise_rate_pct" "${accepted[@]}")" "$runs"
+  results_row "$key.unacked_samples" "$(median "${unacked[@]}")" samples - "$runs"
+  results_row "$key.p50_ms" "$(median "${p50[@]}")" ms "$(results_noise "$noise_latency_pct" "${p50[@]}")" "$runs"
+  results_row "$key.p99_ms" "$(median "${p99[@]}")" ms "$(results_noise "$noise_latency_pct" "${p99[@]}")" "$runs"
+  results_row "$key.ack_p99_ms" "$(median "${ack99[@]}")" ms "$(results_noise "$noise_latency_pct" "${ack99[@]}")" "$runs"
 }
 
 # rss_kib PID: resident set size of a process, KiB.
@@ -86,10 +108,27 @@ memory_scenario() {
   done
   printf '%-22s sessions=%-6s server_rss_kib_before=%-8s during=%-8s bytes_per_session=%s\n' \
     "$name" "$sessions" "$(median "${base[@]}")" "$(median "${loaded[@]}")" "$(median "${per_session[@]}")"
+  results_row "$name.$sessions.bytes_per_session" "$(median "${per_session[@]}")" bytes \
+    "$(results_noise "$noise_memory_pct" "${per_session[@]}")" "$runs"
+  results_row "$name.server_rss_kib_before" "$(median "${base[@]}")" KiB - "$runs"
+}
+
+# loopback_baseline: BM_KernelLoopbackMessage, median of 3 (us), when pdr_bench is built.
+loopback_baseline() {
+  local bench=$build_dir/tests/bench/pdr_bench
+  [[ -x $bench ]] || return 0
+  "$bench" --benchmark_filter='^BM_KernelLoopbackMessage$' --benchmark_repetitions=3 \
+    --benchmark_report_aggregates_only=true --benchmark_format=csv 2>/dev/null |
+    awk -F, '$1 ~ /_median"?$/ { ns = $4; u = $5; gsub(/"/, "", u); if (u == "us") ns *= 1e3; printf "%.2f\n", ns / 1e3 }'
 }
 
 echo "pdr load figures: ${runs} runs of ${duration_s} s each, medians; 100 Hz, 10 samples/frame unless LOADGEN_ARGS has --batch (${LOADGEN_ARGS:-no extra flags})"
 echo "machine: $(nproc) cores, $(uname -r); reports in $work until exit"
+mode="$runs run$( ((runs == 1)) || echo s) of $duration_s s"
+if [[ ${QUICK:-0} == 1 ]]; then mode="QUICK: $mode"; else mode="full: $mode"; fi
+results_begin loadgen "$mode" "$(printf 'RUNS=%s DURATION_S=%s BINARY_SESSIONS="%s" JSON_SESSIONS="%s" LATENCY_SESSIONS="%s" MEMORY_SESSIONS="%s" LOADGEN_ARGS="%s" tests/bench/loadgen.sh BUILD_DIR' \
+  "$runs" "$duration_s" "$binary_sessions" "$json_sessions" "$latency_sessions" "$memory_sessions" "${LOADGEN_ARGS:-}")"
+results_row baseline.loopback_message_us "$(loopback_baseline)" us - 1
 for sessions in $binary_sessions; do run_scenario "binary" "$sessions" binary; done
 for sessions in $json_sessions; do run_scenario "json" "$sessions" json; done
 for sessions in $latency_sessions; do run_scenario "binary-latency" "$sessions" binary; done
@@ -97,3 +136,4 @@ if [[ -n $memory_sessions ]]; then
   memory_scenario "memory-idle" "$memory_sessions" --idle
   memory_scenario "memory-active" "$memory_sessions" --encoding binary
 fi
+results_end

@@ -17,6 +17,8 @@
 #   for the matrix, e.g. "--ack-interval-ms 250 --output-rate-hz 4"), TARGET (1: also the
 #   issue's target case, binary 25-sample SQLite 1,000 sessions, acks every 250 ms, poses at
 #   4 Hz; 0 skips), SERVER_CPU (0) / LOADGEN_CPU (1).
+# Writes tests/bench/results/session_cost.tsv (tests/bench/results.sh): each row's pdr and floor
+# figures, and the ratio (its baseline: the floor measured in the same script).
 set -euo pipefail
 
 build_dir=${1:-build/release}
@@ -39,6 +41,12 @@ target_args="--ack-interval-ms 250 --output-rate-hz 4"
 # shellcheck source=tests/bench/bench_server.sh
 source "$(dirname "${BASH_SOURCE[0]}")/bench_server.sh"
 bench_init session_cost.sh "$build_dir" pdr-session-cost
+# shellcheck source=tests/bench/results.sh
+source "$(dirname "${BASH_SOURCE[0]}")/results.sh"
+# Noise floor stated for a figure per session-second between rounds on this shared machine:
+# 10 % (the same case gave 364-389 us in back-to-back rounds at one load); the spread of the runs
+# when it is larger.
+noise_pct=10
 sink_exe=${SINK_EXE:-$build_dir/tests/bench/sink/pdr-bench-sink}
 bench_exe=${BENCH_EXE:-$build_dir/tests/bench/pdr_bench}
 for exe in "$sink_exe" "$bench_exe"; do
@@ -100,7 +108,7 @@ measure_once() {
 }
 
 # measure KIND BATCH ENCODING STORAGE SESSIONS ARGS: RUNS runs; prints the medians
-# "us kernel_us sustained_runs p99_ack_ms".
+# "us kernel_us sustained_runs p99_ack_ms noise_pct" (noise: of us, results_noise).
 measure() {
   local lines=() us=() kernel=() p99=() sustained=0
   for _ in $(seq 1 "$runs"); do
@@ -110,7 +118,7 @@ measure() {
     read -r a b c d <<<"$line"
     us+=("$a"); kernel+=("$b"); p99+=("${d:-nan}"); sustained=$((sustained + c))
   done
-  echo "$(median "${us[@]}") $(median "${kernel[@]}") $sustained $(median "${p99[@]}")"
+  echo "$(median "${us[@]}") $(median "${kernel[@]}") $sustained $(median "${p99[@]}") $(results_noise "$noise_pct" "${us[@]}")"
 }
 
 # The estimator's own cost per session-second: the EKF per sample (core benchmark, median of
@@ -124,6 +132,11 @@ echo "pdr cost per session-second: server on CPU $server_cpu, pdr-loadgen on CPU
 echo "  ${window_s} s steady window, medians of $runs runs, a fresh server each run"
 echo "machine: $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "estimator: BM_CoreEkfPerSample ${est_ns} ns/sample = est_us $est_us per session-second"
+mode="$runs run$( ((runs == 1)) || echo s), ${window_s} s windows"
+if [[ ${QUICK:-0} == 1 ]]; then mode="QUICK: $mode"; else mode="full: $mode"; fi
+results_begin session_cost "$mode" "$(printf 'QUICK=%s RUNS=%s WINDOW_S=%s BATCHES="%s" ENCODINGS="%s" STORAGES="%s" SESSIONS="%s" TARGET=%s LOADGEN_ARGS="%s" tests/bench/session_cost.sh BUILD_DIR' \
+  "${QUICK:-0}" "$runs" "$window_s" "$batches" "$encodings" "$storages" "$session_counts" "$target" "${LOADGEN_ARGS:-}")"
+results_row estimator.us_per_session_s "$est_us" us "$noise_pct" 3
 printf '%-7s %-6s %-6s %-6s %-9s %-22s %-22s %-6s %s\n' case batch enc store sessions \
   "pdr_us (kernel)" "floor_us (kernel)" ratio "sustained p99_ack_ms(pdr,floor)"
 
@@ -138,12 +151,23 @@ row() {
     floor_cache[$key]=$(measure sink "$batch" "$encoding" "$storage" "$sessions" "")
   fi
   floor=${floor_cache[$key]}
-  read -r p pk ps pp <<<"$pdr"
-  read -r f fk fs fp <<<"$floor"
+  read -r p pk ps pp pn <<<"$pdr"
+  read -r f fk fs fp fn <<<"$floor"
+  local ratio
+  ratio=$(awk -v p="$p" -v e="$est_us" -v f="$f" 'BEGIN { printf "%.2f", (p - e) / f }')
   printf '%-7s %-6s %-6s %-6s %-9s %-22s %-22s %-6s %s/%s,%s/%s %s,%s\n' "$label" "$batch" "$encoding" \
-    "$storage" "$sessions" "$p ($pk)" "$f ($fk)" \
-    "$(awk -v p="$p" -v e="$est_us" -v f="$f" 'BEGIN { printf "%.2f", (p - e) / f }')" \
+    "$storage" "$sessions" "$p ($pk)" "$f ($fk)" "$ratio" \
     "$ps" "$runs" "$fs" "$runs" "$pp" "$fp"
+  local key=$label.$batch.$encoding.$storage.$sessions
+  results_row "$key.pdr_us_per_session_s" "$p" us "$pn" "$runs" "$ratio"
+  results_row "$key.pdr_kernel_us" "$pk" us - "$runs"
+  results_row "$key.floor_us_per_session_s" "$f" us "$fn" "$runs"
+  results_row "$key.floor_kernel_us" "$fk" us - "$runs"
+  # The ratio's noise: those of its two terms added.
+  results_row "$key.ratio" "$ratio" "x floor" "$((pn + fn))" "$runs"
+  results_row "$key.sustained_runs" "$ps" runs - "$runs"
+  results_row "$key.floor_sustained_runs" "$fs" runs - "$runs"
+  results_row "$key.p99_ack_ms" "$pp" ms - "$runs"
 }
 
 if [[ $target == 1 ]]; then
@@ -159,3 +183,4 @@ for sessions in $session_counts; do
   done
 done
 echo "matrix loadgen flags: ${LOADGEN_ARGS:-none: per-frame acks, the default pose rate}; target: $target_args"
+results_end
