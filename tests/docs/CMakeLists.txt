@@ -4,6 +4,8 @@
 #   docs_process_notes   no issue numbers in the code and docs, no dates of work in the README
 #   docs_accuracy_tables the accuracy tables of README.md and docs/accuracy.md equal what
 #                        pdr-eval and pdr-track print today (skipped without the shared datasets)
+#   docs_capacity_tables the capacity tables of README.md and docs/performance.md equal what
+#                        tests/bench/capacity-tables.sh renders from the committed bench results
 find_program(PDR_BASH bash)
 find_program(PDR_CURL curl)
 if(PDR_BASH AND PDR_CURL AND TARGET pdr-server AND TARGET pdr-replay AND TARGET pdr-track)
@@ -19,6 +21,8 @@ if(PDR_BASH AND TARGET pdr-eval AND TARGET pdr-track)
   set_tests_properties(docs_accuracy_tables PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 endif()
 if(PDR_BASH)
+  add_test(NAME docs_capacity_tables
+    COMMAND ${PDR_BASH} ${PROJECT_SOURCE_DIR}/tests/bench/capacity-tables.sh verify)
   add_test(NAME docs_links COMMAND ${PDR_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/links_test.sh ${PROJECT_SOURCE_DIR})
   add_test(NAME docs_process_notes
     COMMAND ${PDR_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/process_notes_test.sh ${PROJECT_SOURCE_DIR})
