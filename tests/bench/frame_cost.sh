@@ -26,9 +26,10 @@ source "$(dirname "${BASH_SOURCE[0]}")/bench_server.sh"
 bench_init frame_cost.sh "$build_dir" pdr-frame-cost
 # shellcheck source=tests/bench/results.sh
 source "$(dirname "${BASH_SOURCE[0]}")/results.sh"
-# Noise floor stated for a CPU cost per frame between rounds on this shared machine: 15 % (the
-# same case moved 50-60 us for the server with the memory store at one load).
-noise_pct=15
+# Noise floors stated for a CPU cost per frame between rounds on this shared machine: 15 % for
+# a process's whole cost (the same case moved 50-60 us for the server with the memory store at
+# one load), 25 % for its kernel part alone (two single runs at one load: 17.4 and 20.6 us).
+noise_pct=15 noise_kernel_pct=25
 measured_server=$server_exe
 baseline_server=${BASELINE_SERVER:-$server_exe}
 baseline_exe=
@@ -77,11 +78,13 @@ column_median() {
   median "${values[@]}"
 }
 
-# column_noise NAME STORAGE COLUMN: results_noise of one column of NAME-STORAGE's runs.
+# column_noise NAME STORAGE COLUMN: results_noise of one column of NAME-STORAGE's runs (the
+# kernel columns, 5 and 6, with their own floor).
 column_noise() {
-  local values
+  local values floor=$noise_pct
+  ((${3} >= 5)) && floor=$noise_kernel_pct
   mapfile -t values < <(awk -v c="$3" '{print $c}' "$work/$1-$2.runs")
-  results_noise "$noise_pct" "${values[@]}"
+  results_noise "$floor" "${values[@]}"
 }
 
 # report_rows NAME STORAGE [RATIO_SERVER RATIO_LOADGEN]: the results rows of one report line.

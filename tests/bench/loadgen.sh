@@ -33,10 +33,12 @@ source "$(dirname "${BASH_SOURCE[0]}")/bench_server.sh"
 bench_init loadgen.sh "$build_dir" pdr-bench
 # shellcheck source=tests/bench/results.sh
 source "$(dirname "${BASH_SOURCE[0]}")/results.sh"
-# Noise floors stated for one figure between rounds on this shared machine (docs/performance.md):
-# accepted and sent samples/s at saturation moved 10-30 % between 3-run medians, p99 latency
-# 2-5x (6 -> 15 -> 28 ms at 1,000 sessions), memory per session ~5 %.
-noise_rate_pct=15 noise_latency_pct=200 noise_memory_pct=10
+# Noise floors stated for one figure between rounds on this shared machine: accepted and sent
+# samples/s 5 % where every run sustained the load (they are the offered rate within 1 %), 30 %
+# where not (at saturation they moved 10-30 % between 3-run medians, and 16 % between two single
+# runs of 5,000 sessions); p99 latency 2-5x (6 -> 15 -> 28 ms at 1,000 sessions); memory per
+# session ~5 %.
+noise_latency_pct=200 noise_memory_pct=10
 
 # run_scenario NAME SESSIONS ENCODING: RUNS runs, then one line of medians.
 run_scenario() {
@@ -69,7 +71,8 @@ run_scenario() {
     "$name" "$sessions" "$sustained" "$runs" "$(median "${sent[@]}")" "$(median "${accepted[@]}")" \
     "$(median "${unacked[@]}")" "$(median "${p50[@]}")" "$(median "${p99[@]}")" \
     "$(median "${pmax[@]}")" "$(median "${ack99[@]}")" "${errors:-none}"
-  local key=$name.$sessions
+  local key=$name.$sessions noise_rate_pct=30
+  ((sustained == runs)) && noise_rate_pct=5
   results_row "$key.sustained_runs" "$sustained" runs - "$runs"
   results_row "$key.sent_samples_per_s" "$(median "${sent[@]}")" samples/s "$(results_noise "$noise_rate_pct" "${sent[@]}")" "$runs"
   results_row "$key.accepted_samples_per_s" "$(median "${accepted[@]}")" samples/s "$(results_noise "$noise_rate_pct" "${accepted[@]}")" "$runs"

@@ -22,8 +22,10 @@ bench_init storage_load.sh "$build_dir" pdr-storage-bench
 # shellcheck source=tests/bench/results.sh
 source "$(dirname "${BASH_SOURCE[0]}")/results.sh"
 # Noise floors stated for one figure between rounds on this shared machine: accepted samples/s
-# 15 % (as loadgen.sh), the queue peak 100 % (it follows commit timing), size per hour 5 %.
-noise_rate_pct=15 noise_queue_pct=100 noise_size_pct=5
+# 15 %, size per hour 5 %. The writer queue's peak is shown, not compared: it follows commit
+# timing and scheduling (8,204 and 17,922 records in two single runs at one load), and what it
+# tells is its distance to the bound (1,000,000 records).
+noise_rate_pct=15 noise_size_pct=5
 declare -A accepted_median
 
 metric() { curl -s "http://127.0.0.1:$port/metrics" | awk -v k="$1" '$1==k {print $2}'; }
@@ -66,7 +68,7 @@ run_scenario() {  # run_scenario STORAGE SESSIONS
   results_row "$key.accepted_samples_per_s" "${accepted_median[$key]}" samples/s "$(results_noise "$noise_rate_pct" "${accepted[@]}")" "$runs" "$ratio"
   results_row "$key.unacked_samples" "$(median "${unacked[@]}")" samples - "$runs"
   results_row "$key.p99_ms" "$(median "${p99[@]}")" ms - "$runs"
-  results_row "$key.queue_peak_records" "$(median "${queue[@]}")" records "$(results_noise "$noise_queue_pct" "${queue[@]}")" "$runs"
+  results_row "$key.queue_peak_records" "$(median "${queue[@]}")" records - "$runs"
   if [[ $storage == sqlite ]]; then
     results_row "$key.mib_per_session_hour" "$(median "${per_hour[@]}")" MiB "$(results_noise "$noise_size_pct" "${per_hour[@]}")" "$runs"
   fi
