@@ -52,11 +52,13 @@ add_library(pdr_server
   src/rest/upload_body.cpp
 )
 add_library(pdr::server ALIAS pdr_server)
-target_include_directories(pdr_server PUBLIC include PRIVATE src)
+# No public headers: the only users are pdr-server's main() and the unit tests, which include
+# server/src themselves. Everything stays internal, free to change.
+target_include_directories(pdr_server PRIVATE src)
 target_link_libraries(pdr_server PUBLIC pdr::core pdr::proto pdr::storage
                       PRIVATE Boost::headers Threads::Threads nlohmann_json::nlohmann_json pdr::web_assets)
-# Beast and Asio are compiled once, in src/net/beast_impl.cpp. The definitions are PRIVATE: no
-# public header of pdr::server includes Boost, so users need neither.
+# Beast and Asio are compiled once, in src/net/beast_impl.cpp. The definitions are PRIVATE:
+# only net/ and the files that need a socket include Boost.
 target_compile_definitions(pdr_server PRIVATE
   BOOST_BEAST_SEPARATE_COMPILATION
   BOOST_ASIO_SEPARATE_COMPILATION

@@ -18,7 +18,7 @@
 #include <unordered_map>
 
 #include "failure_limiter.h"
-#include "pdr/server/config.h"
+#include "config.h"
 #include "pdr/storage/store.h"
 
 namespace pdr::server {

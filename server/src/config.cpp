@@ -1,4 +1,4 @@
-#include "pdr/server/config.h"
+#include "config.h"
 
 #include <algorithm>
 #include <cstdlib>

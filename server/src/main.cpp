@@ -13,7 +13,7 @@
 
 #include "auth.h"
 #include "log.h"
-#include "pdr/server/config.h"
+#include "config.h"
 #include "server.h"
 #include "token_command.h"
 #include "pdr/storage/sqlite_store.h"

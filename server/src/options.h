@@ -9,7 +9,7 @@
 #include <string>
 #include <string_view>
 
-#include "pdr/server/config.h"
+#include "config.h"
 
 namespace pdr::server {
 

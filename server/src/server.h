@@ -11,9 +11,9 @@
 #include <memory>
 #include <string>
 
-#include "pdr/server/config.h"
+#include "config.h"
 #include "metrics.h"
-#include "pdr/server/session_store.h"
+#include "stream/session_store.h"
 #include "pdr/storage/store.h"
 
 namespace pdr::server {

@@ -12,8 +12,8 @@
 #include "auth.h"
 #include "metrics.h"
 #include "net/asio.h"
-#include "pdr/server/config.h"
-#include "pdr/server/session_store.h"
+#include "config.h"
+#include "stream/session_store.h"
 #include "pdr/storage/store.h"
 
 namespace pdr::server {

@@ -3,7 +3,7 @@
 #include <map>
 #include <ostream>
 
-#include "pdr/server/time_text.h"
+#include "rest/time_text.h"
 #include "pdr/storage/sqlite_store.h"
 
 namespace pdr::server {

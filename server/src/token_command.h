@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "pdr/server/config.h"
+#include "config.h"
 
 namespace pdr::server {
 

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "pdr/server/http_target.h"
+#include "net/http_target.h"
 #include "rest/rest_api.h"
 #include "rest/routes.h"
 #include "stream/device_connection.h"

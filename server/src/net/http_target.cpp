@@ -1,4 +1,4 @@
-#include "pdr/server/http_target.h"
+#include "net/http_target.h"
 
 namespace pdr::server {
 

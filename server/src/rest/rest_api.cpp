@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "pdr/proto/json_codec.h"
-#include "pdr/server/http_target.h"
+#include "net/http_target.h"
 
 namespace pdr::server {
 

@@ -9,7 +9,7 @@
 #include "pdr/proto/recording_csv.h"
 #include "stream/storage_session_store.h"
 #include "stream/stored_settings.h"
-#include "pdr/server/time_text.h"
+#include "rest/time_text.h"
 #include "rest/rest_api.h"
 #include "stream/session_registry.h"
 #include "rest/upload_body.h"

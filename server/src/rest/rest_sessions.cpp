@@ -5,7 +5,7 @@
 #include <thread>
 
 #include "pdr/proto/json_codec.h"
-#include "pdr/server/time_text.h"
+#include "rest/time_text.h"
 #include "rest/trajectory_formats.h"
 #include "rest/rest_api.h"
 #include "stream/session.h"

@@ -1,5 +1,5 @@
 // POST/GET /v1/tokens, DELETE /v1/tokens/{id} (admin).
-#include "pdr/server/time_text.h"
+#include "rest/time_text.h"
 #include "rest/rest_api.h"
 
 namespace pdr::server {

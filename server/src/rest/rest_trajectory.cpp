@@ -1,5 +1,5 @@
 // GET /v1/sessions/{id}/trajectory?from=&to=&max_points=&format=json|geojson|csv|gpx&revision=
-#include "pdr/server/time_text.h"
+#include "rest/time_text.h"
 #include "rest/trajectory_formats.h"
 #include "rest/rest_api.h"
 

@@ -1,4 +1,4 @@
-#include "pdr/server/time_text.h"
+#include "rest/time_text.h"
 
 #include <array>
 #include <charconv>

@@ -10,7 +10,7 @@
 #include "pdr/proto/json_codec.h"
 #include "pdr/proto/recording_csv.h"
 #include "pdr/proto/shortest_double.h"
-#include "pdr/server/time_text.h"
+#include "rest/time_text.h"
 
 namespace pdr::server {
 

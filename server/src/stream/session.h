@@ -20,7 +20,7 @@
 
 #include "server_context.h"
 #include "pdr/proto/stream_messages.h"
-#include "pdr/server/session_state.h"
+#include "stream/session_state.h"
 
 namespace pdr::server {
 

@@ -1,4 +1,4 @@
-#include "pdr/server/session_state.h"
+#include "stream/session_state.h"
 
 #include <algorithm>
 #include <cmath>

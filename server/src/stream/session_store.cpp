@@ -1,4 +1,4 @@
-#include "pdr/server/session_store.h"
+#include "stream/session_store.h"
 
 namespace pdr::server {
 

@@ -6,7 +6,7 @@
 #include <memory>
 #include <string>
 
-#include "pdr/server/session_store.h"
+#include "stream/session_store.h"
 #include "pdr/storage/store.h"
 
 namespace pdr::server {

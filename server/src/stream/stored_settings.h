@@ -8,7 +8,7 @@
 #include <string_view>
 
 #include "pdr/core/estimator.h"
-#include "pdr/server/session_state.h"
+#include "stream/session_state.h"
 #include "pdr/storage/store.h"
 
 namespace pdr::server {

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "pdr/server/http_target.h"
-#include "pdr/server/time_text.h"
+#include "net/http_target.h"
+#include "rest/time_text.h"
 
 namespace {
 

@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "options.h"
-#include "pdr/server/config.h"
-#include "pdr/server/http_target.h"
+#include "config.h"
+#include "net/http_target.h"
 
 namespace pdr::server {
 namespace {

@@ -9,8 +9,8 @@
 
 #include "expect_same.h"
 #include "pdr/core/estimator.h"
-#include "pdr/server/session_state.h"
-#include "pdr/server/session_store.h"
+#include "stream/session_state.h"
+#include "stream/session_store.h"
 
 namespace pdr::server {
 namespace {

@@ -13,7 +13,7 @@
 #include "pdr/core/estimator.h"
 #include "pdr/core/settings.h"
 #include "pdr/proto/stream_messages.h"
-#include "pdr/server/session_store.h"
+#include "stream/session_store.h"
 
 namespace pdr::server {
 
