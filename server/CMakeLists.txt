@@ -28,6 +28,7 @@ add_library(pdr_server
   src/net/ws_connection.cpp
   # stream/: device and live connections, sessions and their stores, Sensor Logger push
   src/stream/device_connection.cpp
+  src/stream/ingest_pipeline.cpp
   src/stream/live_connection.cpp
   src/stream/sensor_logger_push.cpp
   src/stream/session.cpp

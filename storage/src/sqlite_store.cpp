@@ -277,6 +277,12 @@ std::vector<TokenInfo> SqliteStoreImpl::list_tokens() const {
   return with_reader([&](ReadConnection& c) { return c.list_tokens(); });
 }
 
+bool SqliteStoreImpl::set_after_callbacks(std::function<void()> hook) {
+  if (!writer_) return false;  // read-only: no writes, no callbacks
+  writer_->set_after_callbacks(std::move(hook));
+  return true;
+}
+
 std::string SqliteStoreImpl::integrity_check() const {
   return with_reader([&](ReadConnection& c) { return c.integrity_check(); });
 }

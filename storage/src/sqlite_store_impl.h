@@ -63,6 +63,7 @@ class SqliteStoreImpl final : public SqliteStore {
   StoreStats stats() const override;
   std::filesystem::path path() const override { return path_; }
   std::string integrity_check() const override;
+  bool set_after_callbacks(std::function<void()> hook) override;
 
  private:
   /// Queues `item` unless writes are refused; `data` items also honour WriteHealth.

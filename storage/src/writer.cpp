@@ -78,6 +78,11 @@ void Writer::set_query_only(bool query_only) {
   applied.get();
 }
 
+void Writer::set_after_callbacks(std::function<void()> hook) {
+  std::lock_guard lock(request_mutex_);
+  after_callbacks_ = std::make_shared<const std::function<void()>>(std::move(hook));
+}
+
 void Writer::apply_query_only_request() {
   std::lock_guard lock(request_mutex_);
   if (!query_only_request_) return;
@@ -323,6 +328,18 @@ void Writer::invoke(std::vector<Completion>& completions) {
     }
   }
   completions.clear();
+  std::shared_ptr<const std::function<void()>> hook;
+  {
+    std::lock_guard lock(request_mutex_);
+    hook = after_callbacks_;
+  }
+  if (hook && *hook) {
+    try {
+      (*hook)();
+    } catch (...) {
+      // As a callback: the writer goes on.
+    }
+  }
 }
 
 void Writer::run_probe() {

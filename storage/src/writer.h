@@ -5,7 +5,8 @@
 // collect into one open chunk that is written when it holds max_chunk_samples, when it has
 // lingered sample_linger, or when a control item of that session needs ordering; poses alike
 // per revision. So rows/s stay far below SQLite's per-row wall while commits stay frequent.
-// Callbacks of everything a transaction wrote run after its COMMIT, in queue order.
+// Callbacks of everything a transaction wrote run after its COMMIT, in queue order, followed by
+// the after-callbacks hook (Store::set_after_callbacks) once.
 //
 // Failure: if a transaction fails (disk full, read-only, I/O, busy), everything not yet
 // committed - the transaction's items and every open chunk - fails with that code, and the
@@ -21,6 +22,7 @@
 #include <chrono>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <future>
 #include <map>
 #include <memory>
@@ -90,6 +92,8 @@ class Writer : private TaskContext {
   /// PRAGMA query_only on the write connection, applied between transactions (BEGIN
   /// IMMEDIATE itself is refused under query_only). Blocks until applied.
   void set_query_only(bool query_only);
+  /// Runs after every invoke() of a batch of callbacks (Store::set_after_callbacks).
+  void set_after_callbacks(std::function<void()> hook);
 
  private:
   struct Completion {
@@ -183,6 +187,7 @@ class Writer : private TaskContext {
 
   std::mutex request_mutex_;
   std::optional<std::pair<bool, std::promise<void>>> query_only_request_;
+  std::shared_ptr<const std::function<void()>> after_callbacks_;  ///< guarded by request_mutex_
 
   std::atomic<std::thread::id> thread_id_;
   std::thread thread_;  ///< last member: starts after everything above is built

@@ -24,7 +24,7 @@ bool is_hello_error(proto::ErrorCode code) {
 }  // namespace
 
 DeviceConnection::DeviceConnection(beast::tcp_stream&& stream, ServerContext& context)
-    : WsConnection(std::move(stream), context), hello_timer_(executor()), ack_timer_(executor()) {}
+    : WsConnection(std::move(stream), context), hello_timer_(executor()) {}
 
 std::shared_ptr<DeviceConnection> DeviceConnection::self() {
   return std::static_pointer_cast<DeviceConnection>(shared_from_this());
@@ -62,7 +62,7 @@ bool DeviceConnection::want_read() const {
   if (state_ == State::attaching || failing_) return false;  // the welcome decides what comes next
   const ServerConfig& config = this->config();
   return queued_frames_ < config.max_queued_frames &&
-         queued_messages() + held_.size() < config.max_write_queue &&
+         queued_messages() + held_messages_ < config.max_write_queue &&
          unacked_frames_ < config.max_unacked_frames;
 }
 
@@ -131,7 +131,7 @@ void DeviceConnection::handle_hello(const proto::Hello& hello) {
     close(proto::close_code::going_away, "server shutdown");
     return;
   }
-  ack_interval_ = std::chrono::milliseconds(hello.ack_interval_ms.value_or(0));
+  ack_interval_ms_ = hello.ack_interval_ms.value_or(0);
   std::shared_ptr<Session> session = find_or_create(hello);
   if (session) {
     attach_to(std::move(session), hello.session_id.has_value());
@@ -154,8 +154,7 @@ void DeviceConnection::attach_to(std::shared_ptr<Session> session, bool resumed)
   session_ = std::move(session);
   state_ = State::attaching;
   epoch_ = next_connection_epoch();
-  session_->attach(std::static_pointer_cast<DeviceLink>(self()), epoch_, resumed,
-                   static_cast<std::uint32_t>(ack_interval_.count()));
+  session_->attach(std::static_pointer_cast<DeviceLink>(self()), epoch_, resumed, ack_interval_ms_);
 }
 
 std::shared_ptr<Session> DeviceConnection::find_or_create(const proto::Hello& hello) {
@@ -243,56 +242,20 @@ void DeviceConnection::on_delivery(Delivery& delivery) {
   if (delivery.attached && state_ == State::attaching) {
     state_ = State::attached;
   }
-  if (ack_interval_.count() > 0 && !delivery.attached && !delivery.close) {
-    hold(delivery);
-  } else {
-    release_held();  // what waited goes first: the order of messages is kept
-    for (auto& message : delivery.messages) send(std::move(message));
-    if (delivery.ack_seq != 0) send_ack(delivery.ack_seq);
-  }
+  for (auto& message : delivery.messages) send(std::move(message));
+  if (delivery.ack_seq != 0) send_ack(delivery.ack_seq);
   queued_frames_ -= std::min(queued_frames_, delivery.frames_done);
   unacked_frames_ = delivery.unacked_frames;
+  held_messages_ = delivery.held_messages;
   if (delivery.close) close(delivery.close->first, delivery.close->second);
   if (want_read()) paused_ = false;
   maybe_read();
   hold_while_paused();
 }
 
-// Estimates wait for the ack that covers their frame; the ack waits until the interval since the
-// last one has passed. Then everything held is queued in one turn, so it leaves in one send.
-void DeviceConnection::hold(Delivery& delivery) {
-  for (auto& message : delivery.messages) held_.push_back(std::move(message));
-  held_ack_ = std::max(held_ack_, delivery.ack_seq);
-  if (held_ack_ == 0 || ack_timer_armed_) return;
-  const auto due = last_ack_at_ + ack_interval_;
-  if (std::chrono::steady_clock::now() >= due) return release_held();
-  ack_timer_armed_ = true;
-  ack_timer_.expires_at(due);
-  ack_timer_.async_wait([self = self()](error_code ec) { self->on_ack_timer(ec); });
-}
-
-void DeviceConnection::on_ack_timer(error_code ec) {
-  ack_timer_armed_ = false;
-  if (ec || finished()) return;
-  release_held();
-  if (want_read()) paused_ = false;
-  maybe_read();
-  hold_while_paused();
-}
-
-void DeviceConnection::release_held() {
-  for (auto& message : held_) send(std::move(message));
-  held_.clear();
-  if (held_ack_ == 0) return;
-  send_ack(held_ack_);
-  held_ack_ = 0;
-  last_ack_at_ = std::chrono::steady_clock::now();
-}
-
 void DeviceConnection::on_closed() {
   paused_hold_.reset();
   hello_timer_.cancel();
-  ack_timer_.cancel();
   if (!opened_) return;  // the upgrade failed: nothing was counted or registered
   add(context().metrics.connections_device, -1);
   context().connections.erase(this);

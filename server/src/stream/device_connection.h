@@ -2,12 +2,11 @@
 // deadline), attaches to a new or resumed session, decodes sample frames on its own strand and
 // hands them to the session. Backpressure: it stops reading while the session has
 // max_queued_frames of its frames queued or its write queue holds max_write_queue messages.
-// Ack interval (hello `ack_interval_ms`, docs/protocol.md section 2): the session's estimates
-// and acks are held and leave together, in one write, at most once per interval; errors,
-// welcomes and closes go at once, after whatever was held.
+// Ack interval (hello `ack_interval_ms`, docs/protocol.md section 2): passed to the session,
+// which holds estimates and acks and delivers them together at most once per interval; this
+// connection writes each delivery in one turn, so it leaves in one send.
 #pragma once
 
-#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string_view>
@@ -45,19 +44,12 @@ class DeviceConnection final : public WsConnection, public DeviceLink {
   void close_after_acks(std::shared_ptr<const std::string> error, std::uint16_t code,
                         std::string_view reason);
   void on_delivery(Delivery& delivery);
-  void hold(Delivery& delivery);
-  void release_held();
-  void on_ack_timer(error_code ec);
   std::shared_ptr<DeviceConnection> self();
   void hold_while_paused();
 
   asio::steady_timer hello_timer_;
-  asio::steady_timer ack_timer_;     ///< the next release of held messages, when armed
-  std::chrono::milliseconds ack_interval_{0};  ///< from the hello; 0: nothing is held
-  std::chrono::steady_clock::time_point last_ack_at_{};  ///< when the last ack was queued
-  std::vector<std::shared_ptr<const std::string>> held_;  ///< estimates waiting for their ack
-  std::uint32_t held_ack_ = 0;       ///< the ack waiting (0: none)
-  bool ack_timer_armed_ = false;
+  std::uint32_t ack_interval_ms_ = 0;  ///< from the hello; 0: an ack per commit
+  std::size_t held_messages_ = 0;      ///< estimates the session holds for this connection
   State state_ = State::awaiting_hello;
   std::shared_ptr<Session> session_;
   std::uint64_t epoch_ = 0;

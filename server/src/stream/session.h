@@ -1,16 +1,16 @@
-// Internal to pdr::server: one streaming session at run time. It owns the SessionState and
-// runs on its own strand, so estimator work never runs on a connection's strand; connections
-// reach it only by posting (every public member function is thread-safe and returns at once).
-// It talks back through DeviceLink / Subscriber, which post onto the connection's strand.
+// Internal to pdr::server: one streaming session at run time: the plumbing around its
+// IngestPipeline (frames -> storage -> cumulative acks, ingest_pipeline.h). It runs on its own
+// strand, so estimator work never runs on a connection's strand; connections reach it only by
+// posting (every public member function is thread-safe and returns at once). It talks back
+// through DeviceLink / Subscriber, which post onto the connection's strand. With an ack
+// interval it holds the device's estimates until the ack that covers them (docs/protocol.md).
 //
 // Lifetime: held by the registry until it ends, and by the connections attached to it. It holds
 // its attached device connection in turn (a cycle broken at detach, takeover and end): a
 // connection paused for backpressure has no read or write in flight to keep it alive.
 #pragma once
 
-#include <atomic>
 #include <cstdint>
-#include <deque>
 #include <mutex>
 #include <memory>
 #include <optional>
@@ -21,6 +21,7 @@
 #include "server_context.h"
 #include "pdr/proto/stream_messages.h"
 #include "pdr/server/session_state.h"
+#include "stream/ingest_pipeline.h"
 
 namespace pdr::server {
 
@@ -30,6 +31,7 @@ struct Delivery {
   std::uint32_t ack_seq = 0;    ///< 0: no ack in this delivery
   std::size_t frames_done = 0;  ///< frames of this connection the session has consumed
   std::uint32_t unacked_frames = 0;  ///< applied, not yet committed: the connection's read gate
+  std::size_t held_messages = 0;  ///< estimates the session holds for the next ack (read gate)
   bool attached = false;        ///< the session accepted this connection (welcome included)
   std::optional<std::pair<std::uint16_t, std::string>> close;  ///< close code and reason, last
 };
@@ -83,36 +85,48 @@ class Session : public std::enable_shared_from_this<Session> {
   void detach(std::uint64_t epoch);
   void subscribe(std::weak_ptr<Subscriber> subscriber, std::uint64_t subscriber_id);
   void unsubscribe(std::uint64_t subscriber_id);
-  /// Server shutdown: everything posted before is applied; then close with 1001.
+  /// Server shutdown: everything posted before is applied and, once storage has committed it,
+  /// acknowledged; then close with 1001.
   void shutdown();
 
  private:
   enum class Phase { open, ending, closed };
   enum class Gauge { none, active, lingering };
+  /// How the session ends (one teardown for every way).
+  struct Teardown {
+    std::shared_ptr<const std::string> last_message;  ///< to the device and subscribers, or null
+    std::pair<std::uint16_t, std::string> device_close;
+    std::uint16_t subscriber_close = 0;
+  };
 
   template <class Handler>
   void post(Handler&& handler) {
     asio::post(strand_, std::forward<Handler>(handler));
   }
 
+  void on_row_committed(StoreResult result);
   void do_attach(const std::weak_ptr<DeviceLink>& link, std::uint64_t epoch, bool resumed,
                  std::uint32_t ack_interval_ms);
   void do_submit(std::uint64_t epoch, proto::SampleBatch& batch, proto::Encoding encoding);
   void publish(SessionState::FrameOutput& out, Delivery& delivery);
-  void store_frame(SessionState::FrameOutput& out, Delivery& delivery);
-  bool try_store(const FrameRecord& record);
-  void retry_pending(error_code ec);
+  void write_frames();
+  void retry_frames(error_code ec);
   void on_committed(std::uint32_t seq, StoreResult result);
-  void on_committed_elsewhere(std::uint32_t seq, StoreResult result);
+  void send_with_due_ack(Delivery delivery);
+  void arm_ack_timer();
+  void on_ack_timer(error_code ec);
   void fail_storage(std::uint32_t seq);
   void do_end(std::uint64_t epoch);
   void do_fail(std::uint64_t epoch, const std::shared_ptr<DeviceLink>& link, Delivery& closing);
   void deliver_pending_close();
   void finish_end();
+  void do_shutdown();
   void do_detach(std::uint64_t epoch);
   void on_linger_expired(error_code ec);
   void terminate(std::uint16_t close_code, std::shared_ptr<const std::string> last_message,
                  bool ended_by_device, bool end_stored = false);
+  bool tear_down(Teardown how);
+  void flush_with_final_ack();
   void broadcast(const std::shared_ptr<const std::string>& message);
   void deliver(Delivery delivery);
   std::shared_ptr<const std::string> count(SentType type, std::string text);
@@ -121,37 +135,24 @@ class Session : public std::enable_shared_from_this<Session> {
   ServerContext& context_;
   Strand strand_;
   asio::steady_timer linger_timer_;
+  asio::steady_timer retry_timer_;  ///< storage said busy: hand the queued frames again
+  asio::steady_timer ack_timer_;    ///< the next ack the interval holds back, when armed
   const std::string id_;
   const std::string device_id_;
-  SessionState state_;
+  IngestPipeline pipeline_;
   std::int64_t started_unix_ms_;
   Phase phase_ = Phase::open;
   Gauge gauge_ = Gauge::none;
   std::shared_ptr<DeviceLink> device_;  ///< the attached connection (see Lifetime)
   std::uint64_t device_epoch_ = 0;  ///< 0: no device attached
   std::vector<std::pair<std::uint64_t, std::weak_ptr<Subscriber>>> subscribers_;
-  Delivery* building_ = nullptr;  ///< the delivery of the frame being applied (inline commits)
   std::optional<Delivery> pending_close_;  ///< a fail() waiting for storage to commit
-
-  // Frames storage refused with `busy` (queue full), retried in order; the connection stops
-  // reading once max_unacked_frames are uncommitted, so this stays bounded.
-  struct PendingFrame {
-    std::uint32_t seq = 0;
-    std::vector<ImuSample> samples;
-    std::vector<Pose> poses;
-    std::vector<Step> steps;
-    std::optional<std::int64_t> clock_offset_us;
-    std::optional<CalibrationResult> calibration;
-  };
-  std::deque<PendingFrame> pending_;
-  asio::steady_timer retry_timer_;
-  // Commits reported from storage's thread: the highest seq committed, and whether a post to
-  // the strand that will acknowledge it is on its way (one post, and one ack, for all the
-  // frames of a session that one transaction committed).
-  std::atomic<std::uint32_t> committed_through_{0};
-  std::atomic<bool> commit_post_queued_{false};
-  bool clock_offset_stored_ = false;
+  std::optional<Delivery> held_welcome_;   ///< waiting for storage to commit the session's row
+  std::vector<std::shared_ptr<const std::string>> held_;  ///< estimates waiting for their ack
+  bool ack_timer_armed_ = false;
+  bool committing_inline_ = false;  ///< inside write_frames: a commit's ack joins that delivery
   bool end_requested_ = false;  ///< finish_end ran: waiting for storage to commit the end
+  bool shutting_down_ = false;  ///< server shutdown: close once what was applied is committed
   mutable std::mutex latest_mutex_;
   std::optional<Pose> latest_pose_;  ///< guarded by latest_mutex_ (read by the REST threads)
 };

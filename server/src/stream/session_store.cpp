@@ -2,10 +2,13 @@
 
 namespace pdr::server {
 
-void InMemorySessionStore::open_session(const SessionStart& info) {
-  std::lock_guard lock(mutex_);
-  Record& record = records_[info.session_id];
-  record.info = info;
+void InMemorySessionStore::open_session(const SessionStart& info, CommitCallback opened) {
+  {
+    std::lock_guard lock(mutex_);
+    Record& record = records_[info.session_id];
+    record.info = info;
+  }
+  if (opened) opened(StoreResult::ok);  // outside the lock, as append_frame's
 }
 
 StoreResult InMemorySessionStore::append_frame(const FrameRecord& frame, CommitCallback committed) {

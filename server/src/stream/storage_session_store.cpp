@@ -1,6 +1,8 @@
 #include "stream/storage_session_store.h"
 
 #include <chrono>
+#include <utility>
+#include <vector>
 
 #include "stream/stored_settings.h"
 
@@ -36,10 +38,45 @@ std::int64_t unix_now_us() {
       .count();
 }
 
-StorageSessionStore::StorageSessionStore(std::shared_ptr<storage::Store> store)
-    : store_(std::move(store)) {}
+// Lives on storage's writer thread only (the callbacks and the hook run there): no lock.
+class StorageSessionStore::Gatherer {
+ public:
+  /// A frame's commit: an ok replaces the session's earlier ok of this transaction (a later
+  /// frame covers it); failures are all kept, in order.
+  void add(const std::string& session_id, CommitCallback callback, StoreResult result) {
+    Answer& answer = answers_[session_id];
+    if (result == StoreResult::ok) {
+      answer.ok = std::move(callback);
+    } else {
+      answer.failures.emplace_back(std::move(callback), result);
+    }
+  }
+  /// The transaction's callbacks have all run: answer each session once (its ok, then failures).
+  void deliver() {
+    if (answers_.empty()) return;
+    std::unordered_map<std::string, Answer> answers;
+    answers.swap(answers_);
+    for (auto& [id, answer] : answers) {
+      if (answer.ok) answer.ok(StoreResult::ok);
+      for (auto& [callback, result] : answer.failures) callback(result);
+    }
+  }
 
-void StorageSessionStore::open_session(const SessionStart& info) {
+ private:
+  struct Answer {
+    CommitCallback ok;
+    std::vector<std::pair<CommitCallback, StoreResult>> failures;
+  };
+  std::unordered_map<std::string, Answer> answers_;
+};
+
+StorageSessionStore::StorageSessionStore(std::shared_ptr<storage::Store> store)
+    : store_(std::move(store)) {
+  auto gatherer = std::make_shared<Gatherer>();
+  if (store_->set_after_callbacks([gatherer] { gatherer->deliver(); })) gatherer_ = std::move(gatherer);
+}
+
+void StorageSessionStore::open_session(const SessionStart& info, CommitCallback opened) {
   storage::NewSession session;
   session.id = info.session_id;
   session.device_id = info.device_id;
@@ -54,8 +91,11 @@ void StorageSessionStore::open_session(const SessionStart& info) {
   params.accel_unit = info.accel_unit;
   params.gyro_unit = info.gyro_unit;
   session.settings_json = settings_json(params);
-  // A refusal here shows up as a refused first frame (the session does not exist then).
-  (void)store_->create_session(std::move(session), {});
+  // The welcome waits for this commit: a device welcomed before it could find its session
+  // unknown after a crash.
+  const auto ec = store_->create_session(
+      std::move(session), [opened](std::error_code result) { opened(commit_of(result)); });
+  if (ec) opened(StoreResult::unavailable);  // refused (even `queue_full`): the device retries later
 }
 
 StoreResult StorageSessionStore::append_frame(const FrameRecord& frame, CommitCallback committed) {
@@ -82,10 +122,16 @@ StoreResult StorageSessionStore::append_frame(const FrameRecord& frame, CommitCa
     }
   }
   std::vector<ImuSample> samples(frame.samples.begin(), frame.samples.end());
-  const auto ec = store_->append_samples(std::move(id), frame.seq, std::move(samples),
-                                         [committed = std::move(committed)](std::error_code result) {
-                                           committed(commit_of(result));
-                                         });
+  storage::CommitCallback done;
+  if (gatherer_) {
+    done = [gatherer = gatherer_, id = std::string(frame.session_id),
+            committed = std::move(committed)](std::error_code result) mutable {
+      gatherer->add(id, std::move(committed), commit_of(result));
+    };
+  } else {
+    done = [committed = std::move(committed)](std::error_code result) { committed(commit_of(result)); };
+  }
+  const auto ec = store_->append_samples(std::move(id), frame.seq, std::move(samples), std::move(done));
   return admission_of(ec);
 }
 
@@ -102,6 +148,12 @@ void StorageSessionStore::close_session_then(const std::string& session_id, cons
   const auto ec = store_->update_session(session_id, std::move(update),
                                          [committed](std::error_code) { committed(); });
   if (ec) committed();  // refused: the session ends anyway (a restart marks it interrupted)
+}
+
+void StorageSessionStore::commit_soon(const std::string& session_id) {
+  // An update of the session (here an empty one) makes the writer write its open chunks in
+  // the next transaction, instead of after their linger.
+  (void)store_->update_session(session_id, storage::SessionUpdate{}, {});
 }
 
 std::string StorageSessionStore::write_error() const {

@@ -292,7 +292,10 @@ TEST(SessionState, HostileTimeStampsDoNotOverflow) {
 
 TEST(InMemorySessionStore, KeepsEverySeqOnceAndCommitsInline) {
   InMemorySessionStore store(InMemorySessionStore::Options{true});
-  store.open_session(SessionStart{"s", "d", 100, proto::Placement::foot, {}, 10, 0});
+  StoreResult opened = StoreResult::failed;
+  store.open_session(SessionStart{"s", "d", 100, proto::Placement::foot, {}, 10, 0},
+                     [&opened](StoreResult result) { opened = result; });
+  EXPECT_EQ(opened, StoreResult::ok) << "memory commits the session's row at once";
   const auto samples = walk(20);
   std::vector<std::uint32_t> committed;
   for (std::uint32_t seq = 1; seq <= 2; ++seq) {
@@ -311,7 +314,7 @@ TEST(InMemorySessionStore, KeepsEverySeqOnceAndCommitsInline) {
   EXPECT_EQ(record.samples.size(), 20u);
   EXPECT_TRUE(record.closed);
   InMemorySessionStore counts_only;
-  counts_only.open_session(SessionStart{"t", "d", 100, proto::Placement::foot, {}, 10, 0});
+  counts_only.open_session(SessionStart{"t", "d", 100, proto::Placement::foot, {}, 10, 0}, {});
   counts_only.close_session("t", {});
   EXPECT_EQ(counts_only.session_count(), 0u) << "closed sessions are forgotten";
 }

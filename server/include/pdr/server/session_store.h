@@ -9,8 +9,12 @@
 //   and returns.
 // - append_frame() gets every sequence number once, in increasing order (again only after it
 //   returned `busy`), with the samples in SI units as the estimator consumed them. The session
-//   acknowledges `seq` to the device only after `committed(StoreResult::ok)` ran for it (and
-//   for every earlier one): the durability contract. `committed` may run on any thread.
+//   acknowledges `seq` to the device only after `committed(StoreResult::ok)` ran for it (or
+//   for a later one): the durability contract. `committed` may run on any thread.
+// - One answer per transaction: when one storage transaction commits several frames of a
+//   session, only the callback of the last of them runs (with ok: that frame and every earlier
+//   one are durable); the earlier ones are dropped unrun. So a session acknowledges a
+//   transaction's frames with one ack. A failed frame's callback always runs.
 #pragma once
 
 #include <cstddef>
@@ -54,7 +58,8 @@ struct SessionSummary {
   bool ended_by_device = false;  ///< `end` from the device; false: linger expired or shutdown
 };
 
-/// What became of a write. append_frame() returns ok (queued: the callback runs once, later),
+/// What became of a write. append_frame() returns ok (queued: the callback runs at most once,
+/// later; see "one answer per transaction" above),
 /// busy (nothing queued, the store's queue is full: retry later; no callback) or unavailable
 /// (refused: disk full or read-only; no callback). The callback gets ok (committed: durable),
 /// unavailable or failed (nothing of the frame is durable, do not acknowledge).
@@ -75,7 +80,9 @@ struct FrameRecord {
 class SessionStore {
  public:
   virtual ~SessionStore() = default;
-  virtual void open_session(const SessionStart& info) = 0;
+  /// Registers a new session; `opened` runs once (any thread, or inline) when its row is
+  /// committed (ok) or refused: a device is welcomed only after that.
+  virtual void open_session(const SessionStart& info, CommitCallback opened) = 0;
   /// Samples and estimates of one frame. Re-appending a frame after `busy` is safe: estimates
   /// already stored are recognised by time (poses) and index (steps).
   virtual StoreResult append_frame(const FrameRecord& frame, CommitCallback committed) = 0;
@@ -88,6 +95,9 @@ class SessionStore {
     close_session(session_id, summary);
     committed();
   }
+  /// Asks storage to commit what it holds of the session soon, without waiting for its usual
+  /// batching delay (a graceful shutdown acknowledges everything before closing). Default: none.
+  virtual void commit_soon(const std::string& session_id) { (void)session_id; }
   /// Stable code of the current write refusal ("disk_full", "read_only"), "" when writable.
   virtual std::string write_error() const { return {}; }
 };
@@ -114,7 +124,7 @@ class InMemorySessionStore final : public SessionStore {
   InMemorySessionStore() : InMemorySessionStore(Options{}) {}
   explicit InMemorySessionStore(Options options) : options_(options) {}
 
-  void open_session(const SessionStart& info) override;
+  void open_session(const SessionStart& info, CommitCallback opened) override;
   StoreResult append_frame(const FrameRecord& frame, CommitCallback committed) override;
   void close_session(const std::string& session_id, const SessionSummary& summary) override;
 

@@ -113,6 +113,15 @@ class Store {
   virtual std::vector<TokenInfo> list_tokens() const = 0;
 
   virtual StoreStats stats() const = 0;
+
+  /// Runs `hook` on the writer thread after each batch of callbacks (those of one transaction,
+  /// or of one failure), so that a caller can turn a transaction's per-item callbacks into one
+  /// action. One hook per store, set before the first write. False: this backend has no such
+  /// hook (callbacks stay the only signal).
+  virtual bool set_after_callbacks(std::function<void()> hook) {
+    (void)hook;
+    return false;
+  }
 };
 
 /// 128 random bits as 32 lowercase hex characters (from the OS CSPRNG).
