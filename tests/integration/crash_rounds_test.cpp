@@ -3,8 +3,8 @@
 // After every restart each session's stored samples are a prefix of what it sent (each sample
 // once) covering everything it saw acknowledged, every session resumes, and after a last
 // uninterrupted round every trajectory equals the one an uninterrupted stream gives (1e-6).
-// Every session with an acknowledged frame resumes; one killed between its welcome and its first
-// commit may be unknown afterwards (counted and printed: a known gap, docs/reliability.md).
+// Every welcomed session resumes, even one killed before its first commit: the welcome goes only
+// after the session's row is committed, so `unknown_session` after a restart is a broken promise.
 //
 // The quick version (5 rounds, 100 sessions) runs in ctest; tests/reliability/crash_rounds.sh
 // runs the full one. Environment: PDR_CRASH_ROUNDS, PDR_CRASH_SESSIONS, PDR_CRASH_SEED (the
@@ -61,7 +61,7 @@ struct Stream {
   bool welcomed_this_round = false;
   std::uint32_t resume_seq = 0;
   std::string problem;  // a broken promise seen from the device (checked by the main thread)
-  int forgotten = 0;    // welcomed, killed before anything was acknowledged, unknown after restart
+  int resumed_unacked = 0;  // resumes of this session while nothing of it was acknowledged
 };
 
 // Streams from where the server says to resume until the connection ends (the kill) or, with
@@ -72,17 +72,11 @@ void run_stream(unsigned short port, Stream& stream, bool finish) {
   proto::Hello hello = make_hello(stream.device_id, 10.0);
   if (!stream.session_id.empty()) hello.session_id = stream.session_id;
   auto welcome = device.open(hello);
-  // The welcome goes out before the new session's row commits: killed in between, with nothing
-  // acknowledged, the session is unknown after the restart (counted; docs/reliability.md). The
-  // device starts a new one. With anything acknowledged that would be a broken promise.
+  // A welcomed session is stored: after a restart it is never unknown, acknowledged or not.
   const bool unknown = !welcome && !device.errors().empty() && device.errors().back().code == "unknown_session";
-  if (unknown && stream.acked_seq == 0) {
-    ++stream.forgotten;
-    stream.session_id.clear();
-    return run_stream(port, stream, finish);
-  }
   if (!welcome) {
-    if (finish || unknown) stream.problem = "no welcome: " + device.describe();
+    if (unknown) stream.problem = "welcomed session " + stream.session_id + " unknown after the restart";
+    else if (finish) stream.problem = "no welcome: " + device.describe();
     return;  // the kill came before the welcome
   }
   if (!stream.session_id.empty() && (!welcome->resumed || welcome->session_id != stream.session_id)) {
@@ -93,6 +87,7 @@ void run_stream(unsigned short port, Stream& stream, bool finish) {
     stream.problem = "resume_seq " + std::to_string(welcome->resume_seq) + " below the acked " +
                      std::to_string(stream.acked_seq);
   }
+  if (!stream.session_id.empty() && stream.acked_seq == 0) ++stream.resumed_unacked;
   stream.session_id = welcome->session_id;
   stream.welcomed_this_round = true;
   stream.resume_seq = welcome->resume_seq;
@@ -220,13 +215,14 @@ TEST(CrashRounds, KillNineAtRandomMomentsLosesNothingAcknowledgedAndEndsAsAnUnin
       largest_difference_m = std::max(largest_difference_m, distance_m(actual[k].p_nav_m, reference[k].p_nav_m));
     }
   }
-  int forgotten = 0;
-  for (const Stream& stream : streams) forgotten += stream.forgotten;
-  std::cout << "crash rounds: " << forgotten << " sessions welcomed but unknown after the restart (nothing acked)"
-            << std::endl;
+  int resumed_unacked = 0;
+  for (const Stream& stream : streams) resumed_unacked += stream.resumed_unacked;
+  std::cout << "crash rounds: " << resumed_unacked << " resumes of sessions welcomed but not yet acknowledged"
+            << " when the server was killed (all resumed)" << std::endl;
   std::cout << "crash rounds: " << rounds << " kills (" << kills_with_frames_in_flight
             << " while sessions streamed, the rest among the hellos), " << sessions << " sessions, seed " << seed << ", "
-            << samples_stored << " samples stored once, 0 acknowledged lost, largest position difference "
+            << samples_stored << " samples stored once, 0 acknowledged lost, 0 welcomed sessions unknown after a"
+            << " restart, largest position difference "
             << largest_difference_m << " m, slowest restart " << slowest_start_ms << " ms" << std::endl;
 }
 

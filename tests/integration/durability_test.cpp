@@ -82,7 +82,7 @@ TEST(Durability, KillNineMidStreamLosesNothingAcknowledgedAndResumesIdentically)
   EXPECT_TRUE(same_trajectory(expected, actual));
 }
 
-TEST(Durability, FramesCommittedTogetherAreAcknowledgedByOneAckThatCoversThemAll) {
+TEST(Durability, FramesCommittedTogetherAreAcknowledgedByOneAck) {
   // GIVEN a server on SQLite, which holds a session's samples in an open chunk for
   // --chunk-linger-ms and commits them together, and a session past its calibration (a
   // session update, such as the calibration result, commits the open chunk with it)
@@ -102,19 +102,25 @@ TEST(Durability, FramesCommittedTogetherAreAcknowledgedByOneAckThatCoversThemAll
 
   // WHEN the device sends 20 more frames 25 ms apart (each one's storage callback comes on its
   // own, as in a paced stream)
+  const auto send_start = std::chrono::steady_clock::now();
   for (std::uint32_t seq = kSettled + 1; seq <= kSettled + kFrames; ++seq) {
     ASSERT_FALSE(device.send_frame(seq, std::span(samples).subspan((seq - 1) * kBatch, kBatch),
                                    proto::Encoding::binary));
     std::this_thread::sleep_for(std::chrono::milliseconds(25));
   }
+  const auto sent_in_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
+                              std::chrono::steady_clock::now() - send_start).count();
 
-  // THEN one transaction commits the 20 (sent within 0.5 s of the chunk's 2 s), and its acks
-  // are coalesced, not one per frame; every acknowledged sample is stored. Usually one ack
-  // covers all 20, but not always: storage's thread runs the transaction's 20 callbacks one by
-  // one, and the session's post may run (and ack part of them) before the last has raised the
-  // committed seq, so a busy machine sees 2 or more. Cumulative acks make that harmless.
+  // THEN one transaction commits the 20 (sent within 1.5 s of the chunk's 2 s linger) and storage
+  // answers the session once for it, so one ack covers all 20 (docs/protocol.md: one ack per
+  // transaction). A machine so slow that sending took longer may split them over two chunks.
   ASSERT_TRUE(device.wait_for_ack(kSettled + kFrames)) << device.describe();
-  EXPECT_LT(device.acks() - acks_before, std::size_t{kFrames}) << device.describe();
+  const std::size_t acks = device.acks() - acks_before;
+  if (sent_in_ms < 1500) {
+    EXPECT_EQ(acks, std::size_t{1}) << "sent in " << sent_in_ms << " ms\n" << device.describe();
+  } else {
+    EXPECT_LE(acks, std::size_t{2}) << "sent in " << sent_in_ms << " ms (two chunks at most)\n" << device.describe();
+  }
   const std::string reader_token = cli_token(data.path(), "read");
   HttpClient reader(server.port(), reader_token);
   EXPECT_EQ(stored_samples(reader, welcome->session_id).size(), std::size_t{kSettled + kFrames} * kBatch);

@@ -1,8 +1,8 @@
 // SIGTERM while 50 sessions stream: nothing acknowledged is lost, every session closes with
 // 1001 and no fatal error, the server exits 0 within its drain time, and after a restart every
-// session resumes exactly after what was committed. Frames committed in the last chunk but not
-// acknowledged before the close are counted and printed (the device resends nothing twice:
-// resume_seq covers them); docs/reliability.md gives the figure.
+// session resumes exactly after what was committed. Every committed frame is acknowledged
+// before the 1001 close (the session waits for the commit of what it applied before closing):
+// stored = acknowledged, exactly; docs/reliability.md gives the figures.
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -96,6 +96,7 @@ TEST(SigtermUnderLoad, NothingAcknowledgedIsLostExitIsWithinTheDrainTimeAndAllRe
     EXPECT_LT(s.sent, frames) << "still streaming at the signal";
     const std::size_t stored = stored_count(reader, s.session_id);
     EXPECT_GE(stored, std::size_t{s.acked} * kBatch) << s.session_id << ": acknowledged samples lost";
+    EXPECT_EQ(stored, std::size_t{s.acked} * kBatch) << s.session_id << ": committed but not acknowledged";
     EXPECT_LE(stored, std::size_t{s.sent} * kBatch) << s.session_id;
     acked_total += s.acked;
     committed_unacked_frames += stored / kBatch - s.acked;

@@ -200,6 +200,13 @@ void Session::do_attach(const std::weak_ptr<DeviceLink>& link, std::uint64_t epo
 void Session::do_submit(std::uint64_t epoch, proto::SampleBatch& batch, proto::Encoding encoding) {
   add(context_.metrics.queued_frames, -1);
   if (phase_ != Phase::open || epoch != device_epoch_) return;  // a stale or finished connection
+  if (shutting_down_) {
+    // Read after the signal: not applied, so the close is not held up by its commit; the device
+    // resends it after resume_seq.
+    Delivery skipped;
+    skipped.frames_done = 1;
+    return deliver(std::move(skipped));
+  }
   const std::size_t sample_count = batch.samples.size();
   SessionState::FrameOutput out = pipeline_.apply(std::move(batch), unix_now_us());
   Delivery delivery;
