@@ -210,6 +210,40 @@ TEST(StorageWriter, BlockingCallFromACallbackThrowsInsteadOfDeadlocking) {
   EXPECT_EQ(code.get_future().get(), Errc::internal);
 }
 
+TEST(StorageWriter, TheAfterCallbacksHookRunsOnceAfterATransactionsCallbacks) {
+  // GIVEN a store whose hook marks the callback log, and 20 batches lingering in one chunk
+  TempDir dir;
+  SqliteOptions options;
+  options.sample_linger_ms = 60'000;
+  auto store = open_sqlite_store(dir.path(), options);
+  Acks acks;
+  const CommitCallback marker = acks.make("hook", -1);
+  ASSERT_TRUE(store->set_after_callbacks([marker] { marker({}); }));
+  ASSERT_FALSE(create(*store, "s1"));
+  for (std::int64_t seq = 1; seq <= 20; ++seq)
+    ASSERT_FALSE(store->append_samples("s1", seq, batch(seq), acks.make("s1", seq)));
+
+  // WHEN one transaction commits them (flush writes what lingers)
+  store->flush();
+
+  // THEN their 20 callbacks run back to back, and the hook right after the last of them (it may
+  // run just after flush() returned: flush's own callback is one of the transaction's)
+  std::vector<std::int64_t> after_create;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (after_create.size() < 21 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    after_create.clear();
+    bool past_create = false;
+    for (const auto& entry : acks.log()) {
+      if (entry.session == "s1") past_create = true;
+      if (past_create) after_create.push_back(entry.seq);
+    }
+  }
+  ASSERT_GE(after_create.size(), 21u);
+  for (std::int64_t seq = 1; seq <= 20; ++seq) EXPECT_EQ(after_create[static_cast<std::size_t>(seq - 1)], seq);
+  EXPECT_EQ(after_create[20], -1) << "the hook follows the transaction's callbacks";
+}
+
 TEST(StorageWriter, ClosingTheStoreCommitsEverythingQueued) {
   TempDir dir;
   SqliteOptions options;
