@@ -14,20 +14,18 @@ void IngestPipeline::attach(std::uint32_t ack_interval_ms) {
   reack_ = false;
 }
 
-SessionState::FrameOutput IngestPipeline::apply(proto::SampleBatch&& batch, std::int64_t now_unix_us) {
-  SessionState::FrameOutput out = state_.apply(std::move(batch));
-  if (failed() || torn_down_) return out;  // nothing more goes to storage
+void IngestPipeline::queue(SessionState::FrameOutput& out, std::int64_t now_unix_us) {
+  if (failed() || torn_down_) return;  // nothing more goes to storage
   if (out.kind == SessionState::FrameKind::duplicate) reack_ = true;
-  if (out.kind != SessionState::FrameKind::applied) return out;
-  // The samples move to the queue (the caller publishes only the estimates).
-  QueuedFrame frame{out.seq, std::move(out.samples), out.poses, out.steps, {}, out.calibration_changed};
+  if (out.kind != SessionState::FrameKind::applied) return;
+  QueuedFrame frame{out.seq,  std::move(out.samples), std::move(out.poses), std::move(out.steps), {},
+                    out.calibration_changed};
   // The first frame fixes the device clock's offset to the wall clock (unix_us = t_us + offset).
   if (!clock_offset_stored_ && !frame.samples.empty()) {
     frame.clock_offset_us = now_unix_us - frame.samples.front().t_us;
     clock_offset_stored_ = true;
   }
   queue_.push_back(std::move(frame));
-  return out;
 }
 
 IngestPipeline::Written IngestPipeline::write_pending(const WriteFrame& write) {

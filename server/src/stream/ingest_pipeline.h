@@ -23,6 +23,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pdr/server/session_state.h"
@@ -59,10 +60,20 @@ class IngestPipeline {
   std::uint32_t ack_interval_ms() const { return ack_interval_ms_; }
 
   // ---- frames
-  /// Applies one decoded frame; an applied one is queued for storage (write_pending()).
+  /// Applies one decoded frame. An applied one is shown to `publish(const FrameOutput&)` (the
+  /// estimates for the device and subscribers), then its samples and estimates move to the
+  /// storage queue (write_pending()): the returned output keeps kind, seqs and warnings.
   /// `now_unix_us`: wall clock, only read for the session's first frame (its clock offset).
-  /// An applied frame's samples move to the queue: the output's `samples` come back empty.
-  SessionState::FrameOutput apply(proto::SampleBatch&& batch, std::int64_t now_unix_us);
+  template <class Publish>
+  SessionState::FrameOutput apply(proto::SampleBatch&& batch, std::int64_t now_unix_us, Publish&& publish) {
+    SessionState::FrameOutput out = state_.apply(std::move(batch));
+    if (out.kind == SessionState::FrameKind::applied) publish(static_cast<const SessionState::FrameOutput&>(out));
+    queue(out, now_unix_us);
+    return out;
+  }
+  SessionState::FrameOutput apply(proto::SampleBatch&& batch, std::int64_t now_unix_us) {
+    return apply(std::move(batch), now_unix_us, [](const SessionState::FrameOutput&) {});
+  }
   /// Hands the queued frames to `write` in seq order (see Written). `write` may report a
   /// commit at once (on_committed() from inside it, as the in-memory store does).
   Written write_pending(const WriteFrame& write);
@@ -105,6 +116,8 @@ class IngestPipeline {
     std::optional<CalibrationResult> calibration;
   };
 
+  /// After apply(): a duplicate owes an ack; an applied frame moves to the queue.
+  void queue(SessionState::FrameOutput& out, std::int64_t now_unix_us);
   bool ack_owed() const;
 
   SessionState state_;

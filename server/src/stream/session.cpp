@@ -208,9 +208,10 @@ void Session::do_submit(std::uint64_t epoch, proto::SampleBatch& batch, proto::E
     return deliver(std::move(skipped));
   }
   const std::size_t sample_count = batch.samples.size();
-  SessionState::FrameOutput out = pipeline_.apply(std::move(batch), unix_now_us());
   Delivery delivery;
   delivery.frames_done = 1;
+  const SessionState::FrameOutput out = pipeline_.apply(
+      std::move(batch), unix_now_us(), [&](const SessionState::FrameOutput& applied) { publish(applied, delivery); });
   std::optional<Delivery> refusal;  // a gap ends the connection, after the acks before it
   switch (out.kind) {
     case SessionState::FrameKind::gap:
@@ -229,7 +230,6 @@ void Session::do_submit(std::uint64_t epoch, proto::SampleBatch& batch, proto::E
     case SessionState::FrameKind::applied:
       add(encoding == proto::Encoding::json ? context_.metrics.frames_json : context_.metrics.frames_binary);
       add(context_.metrics.samples_total, sample_count);
-      publish(out, delivery);
       write_frames();
       if (phase_ == Phase::closed) return;  // storage refused it: torn down
       break;
@@ -240,7 +240,7 @@ void Session::do_submit(std::uint64_t epoch, proto::SampleBatch& batch, proto::E
 
 // Estimates go to the device and every subscriber (one shared string each), warnings to the
 // device only; the order is the one docs/protocol.md promises: poses, steps, calibration, warnings.
-void Session::publish(SessionState::FrameOutput& out, Delivery& delivery) {
+void Session::publish(const SessionState::FrameOutput& out, Delivery& delivery) {
   if (!out.poses.empty()) {
     std::lock_guard lock(latest_mutex_);
     latest_pose_ = out.poses.back();

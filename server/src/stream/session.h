@@ -108,7 +108,7 @@ class Session : public std::enable_shared_from_this<Session> {
   void do_attach(const std::weak_ptr<DeviceLink>& link, std::uint64_t epoch, bool resumed,
                  std::uint32_t ack_interval_ms);
   void do_submit(std::uint64_t epoch, proto::SampleBatch& batch, proto::Encoding encoding);
-  void publish(SessionState::FrameOutput& out, Delivery& delivery);
+  void publish(const SessionState::FrameOutput& out, Delivery& delivery);
   void write_frames();
   void retry_frames(error_code ec);
   void on_committed(std::uint32_t seq, StoreResult result);

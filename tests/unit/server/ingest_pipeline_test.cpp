@@ -39,6 +39,7 @@ struct StorageCalls {
   std::vector<std::uint32_t> seqs;
   std::vector<std::optional<std::int64_t>> clock_offsets_us;
   std::vector<std::size_t> sample_counts;
+  std::size_t poses = 0;
   std::vector<StoreResult> answers;  ///< consumed front to back; ok when empty
 
   IngestPipeline::WriteFrame writer() {
@@ -52,6 +53,7 @@ struct StorageCalls {
         seqs.push_back(record.seq);
         clock_offsets_us.push_back(record.clock_offset_us);
         sample_counts.push_back(record.samples.size());
+        poses += record.poses.size();
       }
       return answer;
     };
@@ -87,6 +89,25 @@ TEST(IngestPipeline, InOrderCommitsAcknowledgeTheHighestCommittedSeqOnly) {
   EXPECT_EQ(pipeline.take_ack(3), 3u);
   EXPECT_TRUE(pipeline.all_committed());
   EXPECT_EQ(pipeline.queued_frames(), 0u);
+}
+
+TEST(IngestPipeline, TheEstimatesArePublishedAndThenStored) {
+  IngestPipeline pipeline(params(), false);
+  pipeline.attach(0);
+  StorageCalls storage;
+  std::size_t published_poses = 0;
+  std::size_t published_samples = 0;
+  for (std::uint32_t seq = 1; seq <= 30; ++seq) {
+    const auto out = pipeline.apply(frame(seq), kWallUs, [&](const SessionState::FrameOutput& applied) {
+      published_poses += applied.poses.size();
+      published_samples += applied.samples.size();
+    });
+    ASSERT_EQ(out.kind, SessionState::FrameKind::applied);
+  }
+  ASSERT_EQ(pipeline.write_pending(storage.writer()), IngestPipeline::Written::all);
+  EXPECT_EQ(published_samples, 30 * kBatch) << "publish sees the frame before it moves to storage";
+  EXPECT_GT(published_poses, 0u);
+  EXPECT_EQ(storage.poses, published_poses) << "storage gets every published pose";
 }
 
 TEST(IngestPipeline, OneCommitCallPerTransactionGivesOneAckForAllItsFrames) {
