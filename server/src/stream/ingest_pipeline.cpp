@@ -35,6 +35,7 @@ IngestPipeline::Written IngestPipeline::write_pending(const WriteFrame& write) {
                              frame.steps,  frame.clock_offset_us, frame.calibration};
     const std::uint32_t seq = frame.seq;
     const StoreResult result = write(record);
+    if (failed()) return Written::failed;  // reported from inside `write` (the queue is cleared)
     if (result == StoreResult::busy) return Written::busy;
     queue_.pop_front();
     if (result != StoreResult::ok) on_store_failed(seq);

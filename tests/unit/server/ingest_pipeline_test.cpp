@@ -282,6 +282,29 @@ TEST(IngestPipeline, AFailedCommitAfterEarlierCommitsKeepsTheirAckAndNoMore) {
   EXPECT_EQ(pipeline.failed_seq(), 2u);
 }
 
+TEST(IngestPipeline, ACommitOrFailureReportedFromInsideTheWriteIsTakenAtOnce) {
+  // GIVEN a store that commits inside append_frame (as the in-memory one), failing frame 2
+  IngestPipeline pipeline(params(), false);
+  pipeline.attach(0);
+  apply_frames(pipeline, 1, 3);
+  std::vector<std::uint32_t> written;
+  const IngestPipeline::WriteFrame inline_store = [&](const FrameRecord& record) {
+    written.push_back(record.seq);
+    if (record.seq == 2) {
+      pipeline.on_store_failed(record.seq);
+    } else {
+      pipeline.on_committed(record.seq);
+    }
+    return StoreResult::ok;
+  };
+
+  // WHEN the frames are written THEN 1 is acknowledged, 2 fails the pipeline, 3 is never written
+  EXPECT_EQ(pipeline.write_pending(inline_store), IngestPipeline::Written::failed);
+  EXPECT_EQ(written, (std::vector<std::uint32_t>{1, 2}));
+  EXPECT_EQ(pipeline.failed_seq(), 2u);
+  EXPECT_EQ(pipeline.take_final_ack(), 1u);
+}
+
 TEST(IngestPipeline, AnAckIntervalCoalescesAcksAndNeverDelaysOneForGood) {
   // GIVEN a connection that asked for acks at most every 250 ms
   IngestPipeline pipeline(params(), false);
