@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <thread>
 
@@ -29,7 +31,7 @@ std::size_t stored_count(HttpClient& client, const std::string& id) {
 
 struct Streamer {
   std::string session_id;
-  std::uint32_t sent = 0;
+  std::atomic<std::uint32_t> sent{0};  ///< read by the main thread to time the signal
   std::uint32_t acked = 0;
   std::uint16_t close_code = 0;
   std::vector<std::string> fatal_codes;
@@ -69,7 +71,14 @@ TEST(SigtermUnderLoad, NothingAcknowledgedIsLostExitIsWithinTheDrainTimeAndAllRe
         }
       });
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // all streaming by now
+    // All streaming by now: at least 1.5 s, and every device has sent its first 25 frames (a
+    // slow machine, as under ThreadSanitizer, may take longer to welcome 50 sessions).
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    const auto latest = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (std::chrono::steady_clock::now() < latest &&
+           std::any_of(streamers.begin(), streamers.end(), [](const Streamer& s) { return s.sent.load() < 25; })) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
     const auto signalled = std::chrono::steady_clock::now();
     server.send_signal(SIGTERM);
     const ExitStatus status = server.wait(std::chrono::seconds(kGraceS + 30));
@@ -93,11 +102,11 @@ TEST(SigtermUnderLoad, NothingAcknowledgedIsLostExitIsWithinTheDrainTimeAndAllRe
     EXPECT_EQ(s.close_code, 1001) << s.session_id;
     for (const std::string& code : s.fatal_codes) ADD_FAILURE() << s.session_id << " got fatal " << code;
     EXPECT_GT(s.acked, 0u) << s.session_id;
-    EXPECT_LT(s.sent, frames) << "still streaming at the signal";
+    EXPECT_LT(s.sent.load(), frames) << "still streaming at the signal";
     const std::size_t stored = stored_count(reader, s.session_id);
     EXPECT_GE(stored, std::size_t{s.acked} * kBatch) << s.session_id << ": acknowledged samples lost";
     EXPECT_EQ(stored, std::size_t{s.acked} * kBatch) << s.session_id << ": committed but not acknowledged";
-    EXPECT_LE(stored, std::size_t{s.sent} * kBatch) << s.session_id;
+    EXPECT_LE(stored, std::size_t{s.sent.load()} * kBatch) << s.session_id;
     acked_total += s.acked;
     committed_unacked_frames += stored / kBatch - s.acked;
     sessions_with_unacked += stored / kBatch > s.acked;
