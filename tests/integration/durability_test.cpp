@@ -152,8 +152,15 @@ TEST(Durability, AFullDatabaseRefusesIngestWithAStableCodeAndKeepsServingReads) 
   HttpClient reader(server.port(), ServerProcess::kToken);
   EXPECT_EQ(reader.get("/v1/sessions/" + welcome->session_id).status, 200u);
   EXPECT_GE(stored_samples(reader, welcome->session_id).size(), std::size_t{device.acked_seq()} * kBatch);
+  // ... and a new device is refused too: at its hello while the refusal window (1 s after the
+  // failure) lasts, else at its first samples (its small session row may still fit a page the
+  // cap left free; on a slow machine, e.g. under TSan, the window is often over by now)
   TestDevice late(server.port());
-  EXPECT_FALSE(late.open(make_hello("full-late", 10.0)));
+  if (late.open(make_hello("full-late", 10.0))) {
+    late.send_frames(samples, kBatch, 1, proto::Encoding::binary);
+    ASSERT_TRUE(late.wait_for_error()) << late.describe();
+    EXPECT_LT(late.acked_seq(), frame_count(samples.size()));
+  }
   ASSERT_FALSE(late.errors().empty());
   EXPECT_EQ(late.errors().back().code, "storage_unavailable");
   EXPECT_TRUE(server.running());
