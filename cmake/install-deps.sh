@@ -7,6 +7,7 @@ packages=(
   libboost1.81-dev nlohmann-json3-dev libeigen3-dev libsqlite3-dev
   libgtest-dev libbenchmark-dev zlib1g-dev
   curl iproute2  # the README's tour queries REST with curl; its test brings up a private loopback (ip)
+  libpq-dev postgresql-15  # the PostgreSQL store (libpq) and the server its tests start
   chromium nodejs
 )
 missing=()

@@ -1,6 +1,5 @@
-// Read side: a fixed pool of read-only connections, each with its statements prepared once.
-// In WAL mode a reader sees the last commit before its read transaction began and neither
-// blocks the writer nor waits for it.
+// Read side of every backend: a fixed pool of connections, each leased by one thread at a
+// time. Each backend implements ReadConnection (SqliteReadConnection, PgReadConnection).
 //
 // Thread safety: ReaderPool is thread-safe; a Lease (and its connection) belongs to the
 // thread that took it until it is destroyed. With every connection leased, callers wait:
@@ -9,6 +8,7 @@
 
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -17,7 +17,6 @@
 #include <vector>
 
 #include "pdr/storage/records.h"
-#include "sqlite.h"
 
 namespace pdr::storage::detail {
 
@@ -25,59 +24,33 @@ struct ReadLimits {
   std::int64_t max_query_poses = 2'000'000;
 };
 
-/// One read connection and its statements.
+/// One read connection. Every read sees committed data only; throws StorageError.
 class ReadConnection {
  public:
-  ReadConnection(const std::string& uri, int flags, std::int32_t busy_timeout_ms,
-                 const ReadLimits& limits);
-
-  std::optional<SessionInfo> get_session(const std::string& session_id);
-  SessionPage list_sessions(const SessionFilter& filter);
-  std::vector<SampleChunk> read_samples(const std::string& session_id, std::int64_t from_seq,
-                                        std::int64_t max_samples);
-  std::optional<std::int64_t> last_sequence(const std::string& session_id);
-  Trajectory read_trajectory(const TrajectoryQuery& query);
-  std::optional<Pose> latest_pose(const std::string& session_id,
-                                  std::optional<std::int32_t> revision);
-  std::vector<Step> read_steps(const std::string& session_id, std::optional<std::int32_t> revision,
-                               std::optional<std::int64_t> from_t_us,
-                               std::optional<std::int64_t> to_t_us);
-  std::vector<RevisionInfo> list_revisions(const std::string& session_id);
-  std::optional<TokenInfo> token_by_hash(std::string_view secret_sha256);
-  std::vector<TokenInfo> list_tokens();
-  std::string integrity_check();
-
- private:
-  struct SessionKey {
-    std::int64_t pk = 0;
-    std::int32_t revision = 0;  ///< current
-  };
-  std::optional<SessionKey> key_of(const std::string& session_id);
-  /// The session's requested revision; throws not_found for an unknown session or revision.
-  SessionKey resolve(const std::string& session_id, std::optional<std::int32_t> revision);
-
-  Database db_;
-  ReadLimits limits_;
-  Statement session_by_id_;
-  Statement sessions_all_;
-  Statement sessions_of_device_;
-  Statement key_of_;
-  Statement revision_exists_;
-  Statement sample_chunks_;
-  Statement chunk_start_;
-  Statement last_seq_;
-  Statement pose_chunks_;
-  Statement latest_pose_;
-  Statement steps_;
-  Statement revisions_;
-  Statement token_by_hash_;
-  Statement tokens_;
+  virtual ~ReadConnection() = default;
+  virtual std::optional<SessionInfo> get_session(const std::string& session_id) = 0;
+  virtual SessionPage list_sessions(const SessionFilter& filter) = 0;
+  virtual std::vector<SampleChunk> read_samples(const std::string& session_id,
+                                                std::int64_t from_seq,
+                                                std::int64_t max_samples) = 0;
+  virtual std::optional<std::int64_t> last_sequence(const std::string& session_id) = 0;
+  virtual Trajectory read_trajectory(const TrajectoryQuery& query) = 0;
+  virtual std::optional<Pose> latest_pose(const std::string& session_id,
+                                          std::optional<std::int32_t> revision) = 0;
+  virtual std::vector<Step> read_steps(const std::string& session_id,
+                                       std::optional<std::int32_t> revision,
+                                       std::optional<std::int64_t> from_t_us,
+                                       std::optional<std::int64_t> to_t_us) = 0;
+  virtual std::vector<RevisionInfo> list_revisions(const std::string& session_id) = 0;
+  virtual std::optional<TokenInfo> token_by_hash(std::string_view secret_sha256) = 0;
+  virtual std::vector<TokenInfo> list_tokens() = 0;
 };
 
 class ReaderPool {
  public:
-  ReaderPool(const std::string& uri, int flags, std::int32_t connections,
-             std::int32_t busy_timeout_ms, const ReadLimits& limits);
+  using Factory = std::function<std::unique_ptr<ReadConnection>()>;
+  /// Opens `connections` connections with `open` now (throws what it throws).
+  ReaderPool(const Factory& open, std::int32_t connections);
 
   class Lease {
    public:
@@ -87,6 +60,7 @@ class ReaderPool {
     Lease(const Lease&) = delete;
     Lease& operator=(const Lease&) = delete;
     ReadConnection* operator->() { return connection_.get(); }
+    ReadConnection& operator*() { return *connection_; }
 
    private:
     ReaderPool& pool_;

@@ -1,91 +1,29 @@
-// SqliteStore's implementation: admission and validation on the caller's thread, writes on the
-// Writer, reads on the ReaderPool. Thread safety: as Store (every member, any thread).
+// SqliteStore: opening the file (pragmas, migrations, read-only fallback) and the SQLite-only
+// extras; everything else is QueuedStore's. Thread safety: as Store.
 #pragma once
 
 #include <filesystem>
-#include <functional>
-#include <memory>
 #include <optional>
-#include <string>
 
-#include "process_lock.h"
 #include "pdr/storage/sqlite_store.h"
-#include "reader.h"
-#include "write_queue.h"
-#include "writer.h"
+#include "process_lock.h"
+#include "queued_store.h"
 
 namespace pdr::storage::detail {
 
-class SqliteStoreImpl final : public SqliteStore {
+class SqliteStoreImpl final : public QueuedStore<SqliteStore> {
  public:
   SqliteStoreImpl(const std::filesystem::path& data_dir, const SqliteOptions& options);
-  ~SqliteStoreImpl() override;
+  /// Closes the file before lock_ goes: the next holder never sees it still open.
+  ~SqliteStoreImpl() override { close(); }
 
-  // Queued writes (sqlite_store.cpp).
-  std::error_code create_session(NewSession session, CommitCallback done) override;
-  std::error_code update_session(std::string session_id, SessionUpdate update,
-                                 CommitCallback done) override;
-  std::error_code append_samples(std::string session_id, std::int64_t seq,
-                                 std::vector<ImuSample> samples, CommitCallback done) override;
-  std::error_code append_poses(std::string session_id, std::int32_t revision,
-                               std::vector<Pose> poses, CommitCallback done) override;
-  std::error_code append_steps(std::string session_id, std::int32_t revision,
-                               std::vector<Step> steps, CommitCallback done) override;
-
-  // Blocking writes (sqlite_store_sync.cpp).
-  void flush() override;
-  bool delete_session(const std::string& session_id) override;
-  std::int32_t create_revision(const std::string& session_id, const std::string& estimator_mode,
-                               const std::string& settings_json) override;
-  void set_current_revision(const std::string& session_id, std::int32_t revision) override;
-  bool delete_revision(const std::string& session_id, std::int32_t revision) override;
-  RetentionReport apply_retention(const RetentionPolicy& policy,
-                                  std::int64_t now_unix_us) override;
-  CreatedToken create_token(const NewToken& token) override;
-  bool revoke_token(const std::string& token_id) override;
-  void set_query_only(bool query_only) override;
-
-  // Reads (sqlite_store.cpp).
-  std::optional<SessionInfo> get_session(const std::string& session_id) const override;
-  SessionPage list_sessions(const SessionFilter& filter) const override;
-  std::vector<SampleChunk> read_samples(const std::string& session_id, std::int64_t from_seq,
-                                        std::int64_t max_samples) const override;
-  std::optional<std::int64_t> last_sequence(const std::string& session_id) const override;
-  Trajectory read_trajectory(const TrajectoryQuery& query) const override;
-  std::optional<Pose> latest_pose(const std::string& session_id,
-                                  std::optional<std::int32_t> revision) const override;
-  std::vector<Step> read_steps(const std::string& session_id, std::optional<std::int32_t> revision,
-                               std::optional<std::int64_t> from_t_us,
-                               std::optional<std::int64_t> to_t_us) const override;
-  std::vector<RevisionInfo> list_revisions(const std::string& session_id) const override;
-  std::optional<TokenInfo> authenticate(std::string_view secret) const override;
-  std::vector<TokenInfo> list_tokens() const override;
-  StoreStats stats() const override;
   std::filesystem::path path() const override { return path_; }
   std::string integrity_check() const override;
-  bool set_after_callbacks(std::function<void()> hook) override;
 
  private:
-  /// Queues `item` unless writes are refused; `data` items also honour WriteHealth.
-  std::error_code admit(WriteItem item, bool data);
-  /// Runs `task` inside the writer's transaction and waits for its commit. Rethrows its
-  /// StorageError; throws for refusal or failure of the transaction.
-  void run_blocking(const std::string& session_id, FlushScope flush, bool ends_transaction,
-                    std::function<void(TaskContext&)> task);
-  template <typename F>
-  auto with_reader(F&& read) const {
-    auto lease = readers_->lease();
-    return read(*lease.operator->());
-  }
-
   std::optional<ProcessLock> lock_;  ///< first: taken before the file opens, released after it closes
   const std::filesystem::path path_;
   const SqliteOptions options_;
-  WriteQueue queue_;
-  WriteHealth health_;
-  WriterCounters counters_;
-  std::unique_ptr<ReaderPool> readers_;
-  std::unique_ptr<Writer> writer_;  ///< last: destroyed (drained, joined) first
 };
 
 }  // namespace pdr::storage::detail

@@ -49,10 +49,9 @@ std::optional<Clock::time_point> WriteHealth::probe_at() const {
   return Clock::time_point(Clock::duration(refuse_until_.load()));
 }
 
-Writer::Writer(std::unique_ptr<Database> db, WriteQueue& queue, const WriterSettings& settings,
+Writer::Writer(std::unique_ptr<WriterSql> sql, WriteQueue& queue, const WriterSettings& settings,
                WriteHealth& health, WriterCounters& counters)
-    : db_(std::move(db)),
-      sql_(*db_),
+    : sql_(std::move(sql)),
       queue_(queue),
       settings_(settings),
       health_(health),
@@ -87,7 +86,7 @@ void Writer::apply_query_only_request() {
   std::lock_guard lock(request_mutex_);
   if (!query_only_request_) return;
   try {
-    db_->exec(query_only_request_->first ? "PRAGMA query_only = 1" : "PRAGMA query_only = 0");
+    sql_->set_query_only(query_only_request_->first);
     query_only_request_->second.set_value();
   } catch (...) {
     query_only_request_->second.set_exception(std::current_exception());
@@ -114,7 +113,7 @@ void Writer::run() {
   apply_query_only_request();
   txn_start_ = Clock::now();
   try {
-    Transaction transaction(*db_);
+    WriteTransaction transaction(*sql_);
     flush_all();
     transaction.commit();
     commit_succeeded();
@@ -134,7 +133,7 @@ void Writer::run_transaction() {
   if (batch_.empty() && !anything_due(start)) return;
   txn_start_ = start;
   try {
-    Transaction transaction(*db_);
+    WriteTransaction transaction(*sql_);
     apply_items(start + settings_.max_transaction);
     flush_due(queue_.stopped() ? Clock::time_point::max() : Clock::now());
     transaction.commit();
@@ -238,7 +237,7 @@ void Writer::apply_steps(WriteItem& item, StepsOp& op, std::size_t slot) {
     work_[slot].result = make_error_code(Errc::not_found);
     return;
   }
-  sql_.insert_steps(state->pk, op.revision, op.steps);
+  sql_->insert_steps(state->pk, op.revision, op.steps);
 }
 
 void Writer::apply_control(WriteItem& item, std::size_t slot) {
@@ -248,13 +247,13 @@ void Writer::apply_control(WriteItem& item, std::size_t slot) {
   if (flush == FlushScope::session && !item.session_id.empty())
     if (SessionState* state = state_of(item.session_id)) flush_session(*state);
   // A savepoint undoes just this item if it fails on its own (unknown id, duplicate, ...).
-  sql_.savepoint();
+  sql_->savepoint();
   try {
     run_control(item);
-    sql_.release();
+    sql_->release();
   } catch (const StorageError& error) {
     if (!is_item_error(error.code())) throw;
-    sql_.rollback_to_savepoint();
+    sql_->rollback_to_savepoint();
     work_[slot].result = error.error_code();
   }
 }
@@ -262,14 +261,14 @@ void Writer::apply_control(WriteItem& item, std::size_t slot) {
 void Writer::run_control(WriteItem& item) {
   if (auto* create = std::get_if<CreateSessionOp>(&item.op)) {
     auto state = std::make_shared<SessionState>();
-    state->pk = sql_.insert_session(*create->session);
+    state->pk = sql_->insert_session(*create->session);
     state->last_used = Clock::now();
     state->poses[kLiveRevision] = PoseStream{};
     sessions_[item.session_id] = std::move(state);
     return;
   }
   if (auto* update = std::get_if<UpdateSessionOp>(&item.op)) {
-    if (!sql_.update_session(session_pk(item.session_id), *update->update))
+    if (!sql_->update_session(session_pk(item.session_id), *update->update))
       throw StorageError(Errc::not_found, "session " + item.session_id);
     // A finished session takes no more appends: free its cache entry now.
     if (update->update->status && *update->update->status == SessionStatus::closed)
@@ -359,8 +358,8 @@ void Writer::invoke(std::vector<Completion>& completions) {
 
 void Writer::run_probe() {
   try {
-    Transaction transaction(*db_);
-    sql_.probe();
+    WriteTransaction transaction(*sql_);
+    sql_->probe();
     transaction.commit();
     health_.on_success(Clock::now());
   } catch (const StorageError& error) {
@@ -399,11 +398,11 @@ bool Writer::anything_due(Clock::time_point now) const {
 Writer::SessionState* Writer::state_of(const std::string& session_id) {
   auto found = sessions_.find(session_id);
   if (found == sessions_.end()) {
-    const std::optional<std::int64_t> pk = sql_.session_pk(session_id);
+    const std::optional<std::int64_t> pk = sql_->session_pk(session_id);
     if (!pk) return nullptr;
     auto state = std::make_shared<SessionState>();
     state->pk = *pk;
-    state->last_seq = sql_.last_sample_seq(*pk);
+    state->last_seq = sql_->last_sample_seq(*pk);
     found = sessions_.emplace(session_id, std::move(state)).first;
   }
   found->second->last_used = Clock::now();
@@ -413,9 +412,9 @@ Writer::SessionState* Writer::state_of(const std::string& session_id) {
 Writer::PoseStream* Writer::pose_stream(SessionState& state, std::int32_t revision) {
   auto found = state.poses.find(revision);
   if (found == state.poses.end()) {
-    if (!sql_.revision_exists(state.pk, revision)) return nullptr;
+    if (!sql_->revision_exists(state.pk, revision)) return nullptr;
     PoseStream stream;
-    stream.last_t_us = sql_.last_pose_t_us(state.pk, revision);
+    stream.last_t_us = sql_->last_pose_t_us(state.pk, revision);
     found = state.poses.emplace(revision, std::move(stream)).first;
   }
   return &found->second;
@@ -429,7 +428,7 @@ std::optional<std::int64_t> Writer::tail_seq(const SessionState& state) const {
 void Writer::write_samples(SessionState& state) {
   OpenSamples& open = state.samples;
   if (open.generation == 0) return;
-  sql_.insert_sample_chunk(state.pk, open.first_seq, open.last_seq, open.batches);
+  sql_->insert_sample_chunk(state.pk, open.first_seq, open.last_seq, open.batches);
   txn_samples_ += static_cast<std::int64_t>(open.sample_count);
   state.last_seq = open.last_seq;
   for (auto& c : open.completions) work_.push_back(std::move(c));
@@ -442,7 +441,7 @@ void Writer::write_samples(SessionState& state) {
 void Writer::write_poses(SessionState& state, std::int32_t revision, PoseStream& stream) {
   const std::span<const Pose> all(stream.open);
   for (std::size_t at = 0; at < all.size(); at += settings_.max_chunk_poses)
-    sql_.insert_pose_chunk(state.pk, revision,
+    sql_->insert_pose_chunk(state.pk, revision,
                            all.subspan(at, std::min(settings_.max_chunk_poses, all.size() - at)));
   txn_poses_ += static_cast<std::int64_t>(all.size());
   for (auto& c : stream.completions) work_.push_back(std::move(c));

@@ -8,9 +8,9 @@
 // Callbacks of everything a transaction wrote run after its COMMIT, in queue order, followed by
 // the after-callbacks hook (Store::set_after_callbacks) once.
 //
-// Failure: if a transaction fails (disk full, read-only, I/O, busy), everything not yet
+// Failure: if a transaction fails (disk full, read-only, I/O, busy, lost connection), everything not yet
 // committed - the transaction's items and every open chunk - fails with that code, and the
-// session cache is dropped (it is reloaded from the file). Nothing half-written remains: the
+// session cache is dropped (it is reloaded from the database). Nothing half-written remains: the
 // transaction rolled back. Disk-full/read-only/I-O failures also trip WriteHealth so that new
 // appends are refused for write_retry, after which a probe (or the next append) retries.
 //
@@ -33,8 +33,7 @@
 #include <utility>
 #include <vector>
 
-#include "pdr/storage/sqlite_store.h"
-#include "sqlite.h"
+#include "pdr/storage/batching.h"
 #include "write_queue.h"
 #include "writer_sql.h"
 
@@ -50,7 +49,7 @@ struct WriterSettings {
   std::chrono::milliseconds pose_linger{1000};
   std::size_t max_chunk_poses = 256;
   std::chrono::milliseconds write_retry{1000};
-  std::function<void(const TransactionReport&)> on_transaction;  ///< SqliteOptions::on_transaction
+  std::function<void(const TransactionReport&)> on_transaction;  ///< BatchingOptions::on_transaction
 };
 
 /// Shared between the writer (which updates it) and admission on any thread (which reads it).
@@ -82,7 +81,7 @@ struct WriterCounters {
 
 class Writer : private TaskContext {
  public:
-  Writer(std::unique_ptr<Database> db, WriteQueue& queue, const WriterSettings& settings,
+  Writer(std::unique_ptr<WriterSql> sql, WriteQueue& queue, const WriterSettings& settings,
          WriteHealth& health, WriterCounters& counters);
   ~Writer() override;
   Writer(const Writer&) = delete;
@@ -91,8 +90,8 @@ class Writer : private TaskContext {
   bool on_writer_thread() const { return std::this_thread::get_id() == thread_id_.load(); }
   /// Drains the queue, writes what lingers, runs every callback and joins. Idempotent.
   void stop();
-  /// PRAGMA query_only on the write connection, applied between transactions (BEGIN
-  /// IMMEDIATE itself is refused under query_only). Blocks until applied.
+  /// WriterSql::set_query_only on the write connection, applied between transactions (SQLite
+  /// refuses BEGIN IMMEDIATE itself under query_only). Blocks until applied.
   void set_query_only(bool query_only);
   /// Runs after every invoke() of a batch of callbacks (Store::set_after_callbacks).
   void set_after_callbacks(std::function<void()> hook);
@@ -166,12 +165,11 @@ class Writer : private TaskContext {
   void flush_due(Clock::time_point now);
 
   // TaskContext
-  WriterSql& sql() override { return sql_; }
+  WriterSql& sql() override { return *sql_; }
   std::int64_t session_pk(const std::string& session_id) override;
   void forget_session(const std::string& session_id) override;
 
-  std::unique_ptr<Database> db_;
-  WriterSql sql_;
+  std::unique_ptr<WriterSql> sql_;
   WriteQueue& queue_;
   const WriterSettings settings_;
   WriteHealth& health_;

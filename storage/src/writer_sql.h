@@ -1,5 +1,7 @@
-// Every statement the write connection runs, prepared once when the writer starts.
-// Thread safety: writer thread only (it owns the connection).
+// What the writer thread asks of a backend's write connection: the statements of every queued
+// item and blocking task, and the transaction around them. One implementation per backend
+// (SqliteWriterSql, PgWriterSql); the Writer's batching, ordering and failure handling are
+// shared. Thread safety: writer thread only (it owns the connection).
 #pragma once
 
 #include <cstdint>
@@ -9,7 +11,6 @@
 #include <vector>
 
 #include "pdr/storage/records.h"
-#include "sqlite.h"
 
 namespace pdr::storage::detail {
 
@@ -20,81 +21,86 @@ struct RetentionCandidate {
 
 class WriterSql {
  public:
-  explicit WriterSql(Database& db);
+  virtual ~WriterSql() = default;
 
-  Database& db() { return db_; }
+  /// Starts the writer's transaction (taking the write lock where the backend has one).
+  virtual void begin() = 0;
+  /// Throws StorageError; after a throw nothing of the transaction is committed *as far as
+  /// the caller knows* (a lost connection during COMMIT leaves it unknown: see PgWriterSql).
+  virtual void commit() = 0;
+  /// Undoes the transaction if one is still open (also after a failed commit); never throws.
+  virtual void rollback() noexcept = 0;
+  /// Refuse writes (read_only) until switched back; applied between transactions.
+  virtual void set_query_only(bool query_only) = 0;
 
   /// Inserts the device if new, the session, and its live revision. Returns the session pk.
-  std::int64_t insert_session(const NewSession& session);
+  virtual std::int64_t insert_session(const NewSession& session) = 0;
   /// False if no such session.
-  bool update_session(std::int64_t pk, const SessionUpdate& update);
-  std::optional<std::int64_t> session_pk(const std::string& session_id);
-  bool delete_session(std::int64_t pk);
+  virtual bool update_session(std::int64_t pk, const SessionUpdate& update) = 0;
+  virtual std::optional<std::int64_t> session_pk(const std::string& session_id) = 0;
+  virtual bool delete_session(std::int64_t pk) = 0;
 
-  std::optional<std::int64_t> last_sample_seq(std::int64_t pk);
+  virtual std::optional<std::int64_t> last_sample_seq(std::int64_t pk) = 0;
   /// One row for consecutive batches first_seq .. last_seq (none of them empty).
-  void insert_sample_chunk(std::int64_t pk, std::int64_t first_seq, std::int64_t last_seq,
-                           std::span<const std::vector<ImuSample>> batches);
+  virtual void insert_sample_chunk(std::int64_t pk, std::int64_t first_seq,
+                                   std::int64_t last_seq,
+                                   std::span<const std::vector<ImuSample>> batches) = 0;
 
-  bool revision_exists(std::int64_t pk, std::int32_t revision);
-  std::optional<std::int64_t> last_pose_t_us(std::int64_t pk, std::int32_t revision);
-  void insert_pose_chunk(std::int64_t pk, std::int32_t revision, std::span<const Pose> poses);
+  virtual bool revision_exists(std::int64_t pk, std::int32_t revision) = 0;
+  virtual std::optional<std::int64_t> last_pose_t_us(std::int64_t pk, std::int32_t revision) = 0;
+  virtual void insert_pose_chunk(std::int64_t pk, std::int32_t revision,
+                                 std::span<const Pose> poses) = 0;
   /// Number of steps inserted (re-sent indices are skipped).
-  std::int64_t insert_steps(std::int64_t pk, std::int32_t revision, std::span<const Step> steps);
+  virtual std::int64_t insert_steps(std::int64_t pk, std::int32_t revision,
+                                    std::span<const Step> steps) = 0;
 
   /// The next revision number (highest + 1), empty.
-  std::int32_t insert_revision(std::int64_t pk, std::int64_t created_unix_us,
-                               const std::string& estimator_mode,
-                               const std::string& settings_json);
-  void set_current_revision(std::int64_t pk, std::int32_t revision);
-  std::int32_t current_revision(std::int64_t pk);
-  bool delete_revision(std::int64_t pk, std::int32_t revision);
+  virtual std::int32_t insert_revision(std::int64_t pk, std::int64_t created_unix_us,
+                                       const std::string& estimator_mode,
+                                       const std::string& settings_json) = 0;
+  virtual void set_current_revision(std::int64_t pk, std::int32_t revision) = 0;
+  virtual std::int32_t current_revision(std::int64_t pk) = 0;
+  virtual bool delete_revision(std::int64_t pk, std::int32_t revision) = 0;
 
   /// Ended sessions older than the cutoff, at most `limit`.
-  std::vector<RetentionCandidate> sessions_ended_before(std::int64_t cutoff_unix_us,
-                                                        std::int64_t limit);
-  std::vector<RetentionCandidate> raw_to_purge_before(std::int64_t cutoff_unix_us,
-                                                      std::int64_t limit);
-  void purge_raw(std::int64_t pk, std::int64_t now_unix_us);
+  virtual std::vector<RetentionCandidate> sessions_ended_before(std::int64_t cutoff_unix_us,
+                                                                std::int64_t limit) = 0;
+  virtual std::vector<RetentionCandidate> raw_to_purge_before(std::int64_t cutoff_unix_us,
+                                                              std::int64_t limit) = 0;
+  virtual void purge_raw(std::int64_t pk, std::int64_t now_unix_us) = 0;
 
-  void insert_token(const TokenInfo& info, std::span<const std::uint8_t> secret_sha256);
-  bool revoke_token(const std::string& token_id, std::int64_t now_unix_us);
+  virtual void insert_token(const TokenInfo& info,
+                            std::span<const std::uint8_t> secret_sha256) = 0;
+  virtual bool revoke_token(const std::string& token_id, std::int64_t now_unix_us) = 0;
 
-  /// Writes and removes one page-sized row: proves the file can grow (disk, quota).
-  void probe();
+  /// Writes and removes a small row: proves the database takes writes again (disk, quota,
+  /// connection).
+  virtual void probe() = 0;
 
-  void savepoint() { db_.exec("SAVEPOINT item"); }
-  void release() { db_.exec("RELEASE item"); }
-  void rollback_to_savepoint();
+  /// A savepoint around one control item, so that its own failure undoes only it.
+  virtual void savepoint() = 0;
+  virtual void release() = 0;
+  /// Leaves the enclosing transaction open; never throws.
+  virtual void rollback_to_savepoint() noexcept = 0;
+};
+
+/// begin() ... commit(); rolls back in the destructor unless commit() returned.
+class WriteTransaction {
+ public:
+  explicit WriteTransaction(WriterSql& sql) : sql_(sql) { sql_.begin(); }
+  ~WriteTransaction() {
+    if (!done_) sql_.rollback();
+  }
+  WriteTransaction(const WriteTransaction&) = delete;
+  WriteTransaction& operator=(const WriteTransaction&) = delete;
+  void commit() {
+    sql_.commit();
+    done_ = true;
+  }
 
  private:
-  Database& db_;
-  std::string blob_;  ///< encoding buffer, reused
-  Statement insert_device_;
-  Statement insert_session_;
-  Statement insert_live_revision_;
-  Statement update_session_;
-  Statement session_pk_;
-  Statement delete_session_;
-  Statement last_sample_seq_;
-  Statement insert_sample_chunk_;
-  Statement revision_exists_;
-  Statement last_pose_t_;
-  Statement insert_pose_chunk_;
-  Statement insert_step_;
-  Statement max_revision_;
-  Statement insert_revision_;
-  Statement set_revision_;
-  Statement current_revision_;
-  Statement delete_revision_;
-  Statement ended_before_;
-  Statement raw_before_;
-  Statement delete_raw_;
-  Statement mark_purged_;
-  Statement insert_token_;
-  Statement revoke_token_;
-  Statement probe_insert_;
-  Statement probe_delete_;
+  WriterSql& sql_;
+  bool done_ = false;
 };
 
 }  // namespace pdr::storage::detail

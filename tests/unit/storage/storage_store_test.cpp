@@ -1,5 +1,5 @@
-// SqliteStore on real files in temporary directories: sessions, raw samples, poses, steps,
-// revisions, tokens. Each test: GIVEN a fresh store, WHEN it writes and flushes, THEN a read
+// Every Store backend (SQLite in a temporary folder, PostgreSQL on a real server): sessions,
+// raw samples, poses, steps, revisions, tokens. Each test: GIVEN a fresh store, WHEN it writes and flushes, THEN a read
 // returns exactly what went in.
 #include <gtest/gtest.h>
 
@@ -14,9 +14,8 @@
 #include <vector>
 
 #include "expect_same.h"
-#include "pdr/storage/sqlite_store.h"
+#include "store_backends.h"
 #include "store_fixtures.h"
-#include "temp_dir.h"
 
 namespace pdr::storage {
 namespace {
@@ -25,10 +24,9 @@ namespace fs = std::filesystem;
 
 using pdr::test::committed;
 using pdr::test::expect_same;
-using pdr::test::TempDir;
 
-SqliteOptions fast_options() {
-  SqliteOptions options;
+BatchingOptions fast_options() {
+  BatchingOptions options;
   options.sample_linger_ms = 10;
   options.pose_linger_ms = 10;
   options.commit_interval_ms = 1;
@@ -87,9 +85,10 @@ std::vector<ImuSample> all_samples(const Store& store, const std::string& id) {
   return out;
 }
 
-TEST(StorageStore, SessionRoundTrip) {
-  TempDir dir;
-  auto store = open_sqlite_store(dir.path(), fast_options());
+class StorageStore : public pdr::test::StoreBackendTest {};
+
+TEST_P(StorageStore, SessionRoundTrip) {
+  auto store = open(fast_options());
   NewSession s = new_session("s1");
   s.anchor = GeoAnchor{48.1, 11.5, 520.0, 0.25};
   ASSERT_FALSE(create(*store, s));
@@ -109,17 +108,15 @@ TEST(StorageStore, SessionRoundTrip) {
   EXPECT_FALSE(store->get_session("nope"));
 }
 
-TEST(StorageStore, DuplicateSessionIdIsAConflict) {
-  TempDir dir;
-  auto store = open_sqlite_store(dir.path(), fast_options());
+TEST_P(StorageStore, DuplicateSessionIdIsAConflict) {
+  auto store = open(fast_options());
   ASSERT_FALSE(create(*store, new_session("s1")));
   EXPECT_EQ(create(*store, new_session("s1")), make_error_code(Errc::conflict));
   EXPECT_TRUE(store->get_session("s1"));
 }
 
-TEST(StorageStore, UpdateChangesOnlyGivenFields) {
-  TempDir dir;
-  auto store = open_sqlite_store(dir.path(), fast_options());
+TEST_P(StorageStore, UpdateChangesOnlyGivenFields) {
+  auto store = open(fast_options());
   ASSERT_FALSE(create(*store, new_session("s1")));
   SessionUpdate update;
   update.calibration_json = R"({"status":"calibrated"})";
@@ -144,9 +141,8 @@ TEST(StorageStore, UpdateChangesOnlyGivenFields) {
             make_error_code(Errc::not_found));
 }
 
-TEST(StorageStore, SamplesRoundTripExactlyInSequenceOrder) {
-  TempDir dir;
-  auto store = open_sqlite_store(dir.path(), fast_options());
+TEST_P(StorageStore, SamplesRoundTripExactlyInSequenceOrder) {
+  auto store = open(fast_options());
   ASSERT_FALSE(create(*store, new_session("s1")));
   for (std::int64_t seq = 1; seq <= 300; ++seq)
     ASSERT_FALSE(store->append_samples("s1", seq, batch(seq), {}));
@@ -166,11 +162,10 @@ TEST(StorageStore, SamplesRoundTripExactlyInSequenceOrder) {
   EXPECT_EQ(expected_first, 301);
 }
 
-TEST(StorageStore, ReadSamplesPagesByWholeChunks) {
-  TempDir dir;
-  SqliteOptions options = fast_options();
+TEST_P(StorageStore, ReadSamplesPagesByWholeChunks) {
+  BatchingOptions options = fast_options();
   options.max_chunk_samples = 50;
-  auto store = open_sqlite_store(dir.path(), options);
+  auto store = open(options);
   ASSERT_FALSE(create(*store, new_session("s1")));
   for (std::int64_t seq = 1; seq <= 100; ++seq)
     ASSERT_FALSE(store->append_samples("s1", seq, batch(seq), {}));
@@ -197,9 +192,8 @@ TEST(StorageStore, ReadSamplesPagesByWholeChunks) {
   EXPECT_EQ(store->read_samples("s1", 101, 100).size(), 0u);
 }
 
-TEST(StorageStore, ResentBatchIsAcknowledgedNotStoredTwice) {
-  TempDir dir;
-  auto store = open_sqlite_store(dir.path(), fast_options());
+TEST_P(StorageStore, ResentBatchIsAcknowledgedNotStoredTwice) {
+  auto store = open(fast_options());
   ASSERT_FALSE(create(*store, new_session("s1")));
   for (std::int64_t seq = 1; seq <= 5; ++seq)
     ASSERT_FALSE(store->append_samples("s1", seq, batch(seq), {}));
@@ -212,9 +206,8 @@ TEST(StorageStore, ResentBatchIsAcknowledgedNotStoredTwice) {
   EXPECT_EQ(store->last_sequence("s1"), 6);
 }
 
-TEST(StorageStore, GapAndUnknownSessionAreRefusedInTheCallback) {
-  TempDir dir;
-  auto store = open_sqlite_store(dir.path(), fast_options());
+TEST_P(StorageStore, GapAndUnknownSessionAreRefusedInTheCallback) {
+  auto store = open(fast_options());
   ASSERT_FALSE(create(*store, new_session("s1")));
   ASSERT_FALSE(committed([&](CommitCallback cb) { return store->append_samples("s1", 1, batch(1), cb); }));
   EXPECT_EQ(committed([&](CommitCallback cb) { return store->append_samples("s1", 3, batch(3), cb); }),
@@ -225,18 +218,16 @@ TEST(StorageStore, GapAndUnknownSessionAreRefusedInTheCallback) {
   EXPECT_THROW(store->last_sequence("zz"), StorageError);
 }
 
-TEST(StorageStore, FirstBatchMayStartAtAnySequence) {
-  TempDir dir;
-  auto store = open_sqlite_store(dir.path(), fast_options());
+TEST_P(StorageStore, FirstBatchMayStartAtAnySequence) {
+  auto store = open(fast_options());
   ASSERT_FALSE(create(*store, new_session("s1")));
   EXPECT_FALSE(store->last_sequence("s1"));
   ASSERT_FALSE(committed([&](CommitCallback cb) { return store->append_samples("s1", 41, batch(41), cb); }));
   EXPECT_EQ(store->last_sequence("s1"), 41);
 }
 
-TEST(StorageStore, PosesRoundTripAndTimeRange) {
-  TempDir dir;
-  auto store = open_sqlite_store(dir.path(), fast_options());
+TEST_P(StorageStore, PosesRoundTripAndTimeRange) {
+  auto store = open(fast_options());
   ASSERT_FALSE(create(*store, new_session("s1")));
   std::vector<Pose> sent;
   for (std::int64_t i = 0; i < 3600; ++i) sent.push_back(pose_at(i));
@@ -265,9 +256,8 @@ TEST(StorageStore, PosesRoundTripAndTimeRange) {
   expect_same(*latest, sent.back());
 }
 
-TEST(StorageStore, ResentPosesAndStepsAreDropped) {
-  TempDir dir;
-  auto store = open_sqlite_store(dir.path(), fast_options());
+TEST_P(StorageStore, ResentPosesAndStepsAreDropped) {
+  auto store = open(fast_options());
   ASSERT_FALSE(create(*store, new_session("s1")));
   ASSERT_FALSE(store->append_poses("s1", kLiveRevision, {pose_at(0), pose_at(1), pose_at(2)}, {}));
   // A replay after a restart sends everything again, plus what is new.
@@ -299,9 +289,8 @@ TEST(StorageStore, ResentPosesAndStepsAreDropped) {
   EXPECT_TRUE(store->read_steps("s1", {}, 6, 8).empty());
 }
 
-TEST(StorageStore, ReprocessingCreatesANewRevisionAndKeepsTheOld) {
-  TempDir dir;
-  auto store = open_sqlite_store(dir.path(), fast_options());
+TEST_P(StorageStore, ReprocessingCreatesANewRevisionAndKeepsTheOld) {
+  auto store = open(fast_options());
   ASSERT_FALSE(create(*store, new_session("s1")));
   ASSERT_FALSE(store->append_poses("s1", kLiveRevision, {pose_at(0), pose_at(1)}, {}));
   const std::int32_t revision = store->create_revision("s1", "seed", R"({"mode":"seed"})");
@@ -338,9 +327,8 @@ TEST(StorageStore, ReprocessingCreatesANewRevisionAndKeepsTheOld) {
             make_error_code(Errc::not_found));
 }
 
-TEST(StorageStore, DeleteSessionRemovesEverythingItOwns) {
-  TempDir dir;
-  auto store = open_sqlite_store(dir.path(), fast_options());
+TEST_P(StorageStore, DeleteSessionRemovesEverythingItOwns) {
+  auto store = open(fast_options());
   ASSERT_FALSE(create(*store, new_session("s1")));
   ASSERT_FALSE(create(*store, new_session("s2")));
   for (std::int64_t seq = 1; seq <= 20; ++seq) {
@@ -359,12 +347,11 @@ TEST(StorageStore, DeleteSessionRemovesEverythingItOwns) {
   EXPECT_TRUE(all_samples(*store, "s1").empty());
   EXPECT_FALSE(store->latest_pose("s1"));
   EXPECT_EQ(all_samples(*store, "s2").size(), 200u);
-  EXPECT_EQ(store->integrity_check(), "ok");
+  EXPECT_EQ(integrity(*store), "ok");
 }
 
-TEST(StorageStore, ListSessionsFiltersAndPaginatesNewestFirst) {
-  TempDir dir;
-  auto store = open_sqlite_store(dir.path(), fast_options());
+TEST_P(StorageStore, ListSessionsFiltersAndPaginatesNewestFirst) {
+  auto store = open(fast_options());
   const std::int64_t t0 = 1'700'000'000'000'000;
   const std::int64_t hour_us = 3'600'000'000;
   for (int i = 0; i < 25; ++i) {
@@ -416,9 +403,8 @@ TEST(StorageStore, ListSessionsFiltersAndPaginatesNewestFirst) {
   EXPECT_EQ(store->list_sessions(window).sessions.size(), 10u);
 }
 
-TEST(StorageStore, BadListArgumentsAreInvalid) {
-  TempDir dir;
-  auto store = open_sqlite_store(dir.path(), fast_options());
+TEST_P(StorageStore, BadListArgumentsAreInvalid) {
+  auto store = open(fast_options());
   SessionFilter filter;
   filter.cursor = "garbage";
   try {
@@ -432,9 +418,8 @@ TEST(StorageStore, BadListArgumentsAreInvalid) {
   EXPECT_THROW(store->list_sessions(filter), StorageError);
 }
 
-TEST(StorageStore, TokensAreStoredOnlyAsHashes) {
-  TempDir dir;
-  auto store = open_sqlite_store(dir.path(), fast_options());
+TEST_P(StorageStore, TokensAreStoredOnlyAsHashes) {
+  auto store = open(fast_options());
   const CreatedToken ingest = store->create_token({TokenScope::ingest, "foot-01", "lab"});
   const CreatedToken admin = store->create_token({TokenScope::admin, {}, ""});
   EXPECT_NE(ingest.secret, admin.secret);
@@ -454,18 +439,15 @@ TEST(StorageStore, TokensAreStoredOnlyAsHashes) {
   EXPECT_FALSE(store->authenticate(ingest.secret));
   EXPECT_TRUE(store->authenticate(admin.secret));
 
-  // The secret itself appears nowhere in the file.
-  const fs::path file = store->path();
-  store.reset();
-  std::ifstream in(file, std::ios::binary);
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // The secret itself appears nowhere in the database (the file, or a dump of it).
+  const std::string bytes = raw_contents(std::move(store));
+  ASSERT_GT(bytes.size(), 1000u) << "the database could not be read back";
   EXPECT_EQ(bytes.find(admin.secret), std::string::npos);
   EXPECT_EQ(bytes.find(admin.secret.substr(4)), std::string::npos);
 }
 
-TEST(StorageStore, RetentionDropsOldEndedDataOnly) {
-  TempDir dir;
-  auto store = open_sqlite_store(dir.path(), fast_options());
+TEST_P(StorageStore, RetentionDropsOldEndedDataOnly) {
+  auto store = open(fast_options());
   const std::int64_t day_us = 86'400'000'000;
   const std::int64_t now_us = 1'800'000'000'000'000;
   auto add = [&](const std::string& id, std::int64_t age_days, bool close) {
@@ -497,12 +479,11 @@ TEST(StorageStore, RetentionDropsOldEndedDataOnly) {
   EXPECT_FALSE(store->get_session("ancient"));
   EXPECT_TRUE(store->get_session("old"));
   EXPECT_TRUE(store->get_session("long-active"));
-  EXPECT_EQ(store->integrity_check(), "ok");
+  EXPECT_EQ(integrity(*store), "ok");
 }
 
-TEST(StorageStore, ManyRetentionBatches) {
-  TempDir dir;
-  auto store = open_sqlite_store(dir.path(), fast_options());
+TEST_P(StorageStore, ManyRetentionBatches) {
+  auto store = open(fast_options());
   const std::int64_t day_us = 86'400'000'000;
   for (int i = 0; i < 40; ++i) {
     NewSession s = new_session("old" + std::to_string(i), "d", day_us);
@@ -514,6 +495,8 @@ TEST(StorageStore, ManyRetentionBatches) {
   EXPECT_EQ(store->apply_retention({{}, 1}, 10 * day_us).sessions_deleted, 40);
   EXPECT_TRUE(store->list_sessions({}).sessions.empty());
 }
+
+PDR_INSTANTIATE_BACKENDS(StorageStore);
 
 }  // namespace
 }  // namespace pdr::storage

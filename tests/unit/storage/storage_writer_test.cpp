@@ -18,16 +18,14 @@
 #include <thread>
 #include <vector>
 
-#include "pdr/storage/sqlite_store.h"
+#include "store_backends.h"
 #include "store_fixtures.h"
-#include "temp_dir.h"
 
 namespace pdr::storage {
 namespace {
 
 namespace fs = std::filesystem;
 
-using pdr::test::TempDir;
 
 ImuSample sample_at(std::int64_t i) {
   const double x = static_cast<double>(i);
@@ -80,9 +78,10 @@ class Acks {
   std::vector<Entry> log_;
 };
 
-TEST(StorageWriter, CallbackRunsOnlyOnceTheBatchIsReadable) {
-  TempDir dir;
-  auto store = open_sqlite_store(dir.path());
+class StorageWriter : public pdr::test::StoreBackendTest {};
+
+TEST_P(StorageWriter, CallbackRunsOnlyOnceTheBatchIsReadable) {
+  auto store = open();
   ASSERT_FALSE(create(*store, "s1"));
   std::atomic<int> not_visible{0};
   std::atomic<int> done{0};
@@ -99,12 +98,11 @@ TEST(StorageWriter, CallbackRunsOnlyOnceTheBatchIsReadable) {
   EXPECT_EQ(not_visible.load(), 0);
 }
 
-TEST(StorageWriter, ManyBatchesBecomeFewChunksAndTransactions) {
-  TempDir dir;
-  SqliteOptions options;
+TEST_P(StorageWriter, ManyBatchesBecomeFewChunksAndTransactions) {
+  BatchingOptions options;
   options.sample_linger_ms = 60'000;  // only the size bound closes a chunk here
   options.max_chunk_samples = 500;
-  auto store = open_sqlite_store(dir.path(), options);
+  auto store = open(options);
   ASSERT_FALSE(create(*store, "s1"));
   const std::int64_t before = store->stats().transactions;
   for (std::int64_t seq = 1; seq <= 1000; ++seq)
@@ -119,11 +117,10 @@ TEST(StorageWriter, ManyBatchesBecomeFewChunksAndTransactions) {
   EXPECT_EQ(store->stats().samples_committed, 10'000);
 }
 
-TEST(StorageWriter, LingeringChunkIsWrittenWithoutFurtherTraffic) {
-  TempDir dir;
-  SqliteOptions options;
+TEST_P(StorageWriter, LingeringChunkIsWrittenWithoutFurtherTraffic) {
+  BatchingOptions options;
   options.sample_linger_ms = 30;
-  auto store = open_sqlite_store(dir.path(), options);
+  auto store = open(options);
   ASSERT_FALSE(create(*store, "s1"));
   Acks acks;
   const auto start = std::chrono::steady_clock::now();
@@ -135,12 +132,11 @@ TEST(StorageWriter, LingeringChunkIsWrittenWithoutFurtherTraffic) {
   EXPECT_LT(waited, std::chrono::seconds(2));
 }
 
-TEST(StorageWriter, CallbacksKeepQueueOrderPerSession) {
-  TempDir dir;
-  SqliteOptions options;
+TEST_P(StorageWriter, CallbacksKeepQueueOrderPerSession) {
+  BatchingOptions options;
   options.sample_linger_ms = 5;
   options.max_chunk_samples = 30;
-  auto store = open_sqlite_store(dir.path(), options);
+  auto store = open(options);
   const std::vector<std::string> ids = {"a", "b", "c"};
   for (const auto& id : ids) ASSERT_FALSE(create(*store, id));
   Acks acks;
@@ -156,12 +152,11 @@ TEST(StorageWriter, CallbacksKeepQueueOrderPerSession) {
   }
 }
 
-TEST(StorageWriter, FullQueueRefusesWithBackpressureThenDrains) {
-  TempDir dir;
-  SqliteOptions options;
+TEST_P(StorageWriter, FullQueueRefusesWithBackpressureThenDrains) {
+  BatchingOptions options;
   options.max_queued_records = 100;
   options.sample_linger_ms = 0;
-  auto store = open_sqlite_store(dir.path(), options);
+  auto store = open(options);
   ASSERT_FALSE(create(*store, "s1"));
 
   // GIVEN a writer held inside a callback (a stand-in for a slow disk)
@@ -194,9 +189,8 @@ TEST(StorageWriter, FullQueueRefusesWithBackpressureThenDrains) {
   EXPECT_EQ(store->last_sequence("s1"), accepted + 1);
 }
 
-TEST(StorageWriter, BlockingCallFromACallbackThrowsInsteadOfDeadlocking) {
-  TempDir dir;
-  auto store = open_sqlite_store(dir.path());
+TEST_P(StorageWriter, BlockingCallFromACallbackThrowsInsteadOfDeadlocking) {
+  auto store = open();
   ASSERT_FALSE(create(*store, "s1"));
   std::promise<Errc> code;
   ASSERT_FALSE(store->append_samples("s1", 1, batch(1), [&](std::error_code) {
@@ -210,12 +204,11 @@ TEST(StorageWriter, BlockingCallFromACallbackThrowsInsteadOfDeadlocking) {
   EXPECT_EQ(code.get_future().get(), Errc::internal);
 }
 
-TEST(StorageWriter, TheAfterCallbacksHookRunsOnceAfterATransactionsCallbacks) {
+TEST_P(StorageWriter, TheAfterCallbacksHookRunsOnceAfterATransactionsCallbacks) {
   // GIVEN a store whose hook marks the callback log, and 20 batches lingering in one chunk
-  TempDir dir;
-  SqliteOptions options;
+  BatchingOptions options;
   options.sample_linger_ms = 60'000;
-  auto store = open_sqlite_store(dir.path(), options);
+  auto store = open(options);
   Acks acks;
   const CommitCallback marker = acks.make("hook", -1);
   ASSERT_TRUE(store->set_after_callbacks([marker] { marker({}); }));
@@ -244,14 +237,13 @@ TEST(StorageWriter, TheAfterCallbacksHookRunsOnceAfterATransactionsCallbacks) {
   EXPECT_EQ(after_create[20], -1) << "the hook follows the transaction's callbacks";
 }
 
-TEST(StorageWriter, ClosingTheStoreCommitsEverythingQueued) {
-  TempDir dir;
-  SqliteOptions options;
+TEST_P(StorageWriter, ClosingTheStoreCommitsEverythingQueued) {
+  BatchingOptions options;
   options.sample_linger_ms = 60'000;
   options.pose_linger_ms = 60'000;
   Acks acks;
   {
-    auto store = open_sqlite_store(dir.path(), options);
+    auto store = open(options);
     ASSERT_FALSE(create(*store, "s1"));
     for (std::int64_t seq = 1; seq <= 100; ++seq)
       ASSERT_FALSE(store->append_samples("s1", seq, batch(seq), acks.make("s1", seq)));
@@ -261,19 +253,24 @@ TEST(StorageWriter, ClosingTheStoreCommitsEverythingQueued) {
   }
   EXPECT_EQ(acks.log().size(), 101u) << "every callback ran before the destructor returned";
   for (const auto& entry : acks.log()) EXPECT_FALSE(entry.ec);
-  auto reopened = open_sqlite_store(dir.path(), options);
+  auto reopened = open(options);
   EXPECT_EQ(reopened->last_sequence("s1"), 100);
   EXPECT_TRUE(reopened->latest_pose("s1"));
 }
 
 // ---- kill -9 -------------------------------------------------------------------------------
 
+class StorageDurability : public pdr::test::StoreBackendTest {
+ protected:
+  [[noreturn]] void stream_until_killed(int ack_fd);
+};
+
 /// Child: streams batches forever, writing each acknowledged seq to `ack_fd`.
-[[noreturn]] void stream_until_killed(const fs::path& dir, int ack_fd) {
+void StorageDurability::stream_until_killed(int ack_fd) {
   try {
-    SqliteOptions options;
+    BatchingOptions options;
     options.sample_linger_ms = 20;
-    auto store = open_sqlite_store(dir, options);
+    auto store = open(options);
     if (create(*store, "s1")) ::_exit(2);
     for (std::int64_t seq = 1;; ++seq) {
       auto ack = [ack_fd, seq](std::error_code ec) {
@@ -291,15 +288,14 @@ TEST(StorageWriter, ClosingTheStoreCommitsEverythingQueued) {
   }
 }
 
-TEST(StorageDurability, KillNineLosesNothingAcknowledged) {
-  TempDir dir;
+TEST_P(StorageDurability, KillNineLosesNothingAcknowledged) {
   int fds[2];
   ASSERT_EQ(::pipe(fds), 0);
   const pid_t child = ::fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
     ::close(fds[0]);
-    stream_until_killed(dir.path(), fds[1]);
+    stream_until_killed(fds[1]);
   }
   ::close(fds[1]);
 
@@ -321,8 +317,8 @@ TEST(StorageDurability, KillNineLosesNothingAcknowledged) {
   ASSERT_GE(max_acked, 300);
 
   // THEN every acknowledged batch is in the file, bit for bit, with nothing after a hole.
-  auto store = open_sqlite_store(dir.path());
-  EXPECT_EQ(store->integrity_check(), "ok");
+  auto store = open();
+  EXPECT_EQ(integrity(*store), "ok");
   const std::optional<std::int64_t> last = store->last_sequence("s1");
   ASSERT_TRUE(last);
   EXPECT_GE(*last, max_acked) << "acknowledged " << max_acked << ", stored " << *last;
@@ -343,6 +339,9 @@ TEST(StorageDurability, KillNineLosesNothingAcknowledged) {
               static_cast<long long>(acks), static_cast<long long>(max_acked),
               static_cast<long long>(*last));
 }
+
+PDR_INSTANTIATE_BACKENDS(StorageWriter);
+PDR_INSTANTIATE_BACKENDS(StorageDurability);
 
 }  // namespace
 }  // namespace pdr::storage

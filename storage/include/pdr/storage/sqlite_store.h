@@ -14,12 +14,11 @@
 // many items per transaction; reads use a pool of separate read-only connections.
 #pragma once
 
-#include <chrono>
 #include <cstdint>
 #include <filesystem>
-#include <functional>
 #include <memory>
 
+#include "pdr/storage/batching.h"
 #include "pdr/storage/store.h"
 
 namespace pdr::storage {
@@ -29,37 +28,15 @@ enum class Durability {
   power_loss,     ///< synchronous=FULL: acked data also survives power loss
 };
 
-/// What one write transaction did, for the server's log (slow commits, failures).
-struct TransactionReport {
-  std::chrono::microseconds duration{0};  ///< BEGIN to COMMIT, or to the failure
-  std::int64_t samples = 0;               ///< samples written (0 when it failed)
-  std::int64_t poses = 0;
-  std::size_t completions = 0;            ///< write callbacks it ran (acks it makes possible)
-  Errc error = Errc::ok;                  ///< ok: committed
-};
-
-struct SqliteOptions {
+struct SqliteOptions : BatchingOptions {
   bool read_only = false;          ///< open SQLITE_OPEN_READONLY: reads only, writes refused
   /// Hold DIR/pdr.sqlite3.lock exclusively (the serving process): a second store with this set
   /// on the same directory fails to open with busy. Tools that only add a token leave it off.
   bool exclusive_process = false;
   Durability durability = Durability::process_crash;
   std::int32_t busy_timeout_ms = 5000;   ///< wait this long for another process's lock
-  std::int32_t read_connections = 4;     ///< concurrent readers; more callers wait their turn
-  std::int64_t max_queued_records = 1'000'000;  ///< queue bound (samples+poses+steps+items)
-  std::int32_t max_transaction_ms = 20;  ///< stop adding items to a transaction after this
-  std::int32_t commit_interval_ms = 5;   ///< at least this between commits: larger batches
-  std::int32_t sample_linger_ms = 200;   ///< merge a session's batches for up to this long
-  std::int32_t max_chunk_samples = 512;  ///< ... or until a chunk holds this many samples
-  std::int32_t pose_linger_ms = 1000;    ///< same for poses (derived data, not acknowledged)
-  std::int32_t max_chunk_poses = 256;
-  std::int32_t write_retry_ms = 1000;    ///< after disk_full/read_only, refuse writes this long
   std::int64_t max_page_count = 0;       ///< >0: cap the file (pages of 4 KiB): a quota
-  std::int64_t max_query_poses = 2'000'000;  ///< read_trajectory beyond this: too_large
   std::int32_t wal_autocheckpoint_pages = 4096;  ///< checkpoint when the WAL passes ~16 MiB
-  /// Called on the writer thread after every transaction (committed or failed), before its
-  /// callbacks run. Keep it short: the next transaction waits for it. Empty: not called.
-  std::function<void(const TransactionReport&)> on_transaction;
 };
 
 /// Thread safety: as Store. Destruction stops the writer after it has committed (or failed)

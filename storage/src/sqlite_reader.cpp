@@ -1,16 +1,16 @@
-#include "reader.h"
+#include "sqlite_reader.h"
 
 #include <charconv>
 #include <limits>
 
 #include "codec.h"
+#include "cursor.h"
 #include "pdr/storage/downsample.h"
 
 namespace pdr::storage::detail {
 namespace {
 
 constexpr std::int64_t kMaxInt64 = std::numeric_limits<std::int64_t>::max();
-constexpr std::int32_t kMaxPageSize = 1000;
 constexpr std::int64_t kReaderMmapBytes = std::int64_t{1} << 30;  // address space, not memory
 
 #define PDR_SESSION_COLUMNS                                                                  \
@@ -56,36 +56,11 @@ TokenInfo token_from_row(Statement::Use& q) {
   return t;
 }
 
-struct Cursor {
-  std::int64_t started_unix_us = kMaxInt64;
-  std::int64_t pk = kMaxInt64;
-};
-
-std::string encode_cursor(std::int64_t started_unix_us, std::int64_t pk) {
-  return "c1." + std::to_string(started_unix_us) + "." + std::to_string(pk);
-}
-
-bool parse_int(std::string_view text, std::int64_t& out) {
-  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), out);
-  return error == std::errc() && end == text.data() + text.size() && !text.empty();
-}
-
-Cursor decode_cursor(const std::string& cursor) {
-  Cursor parsed;
-  if (cursor.empty()) return parsed;
-  const std::string_view text(cursor);
-  const std::size_t dot = text.find('.', 3);
-  if (!text.starts_with("c1.") || dot == std::string_view::npos ||
-      !parse_int(text.substr(3, dot - 3), parsed.started_unix_us) ||
-      !parse_int(text.substr(dot + 1), parsed.pk))
-    throw StorageError(Errc::invalid_argument, "malformed cursor '" + cursor + "'");
-  return parsed;
-}
-
 }  // namespace
 
-ReadConnection::ReadConnection(const std::string& uri, int flags, std::int32_t busy_timeout_ms,
-                               const ReadLimits& limits)
+SqliteReadConnection::SqliteReadConnection(const std::string& uri, int flags,
+                                           std::int32_t busy_timeout_ms,
+                                           const ReadLimits& limits)
     : db_(uri, flags),
       limits_(limits),
       session_by_id_(db_, "SELECT " PDR_SESSION_COLUMNS " FROM sessions WHERE id = ?1"),
@@ -134,14 +109,14 @@ ReadConnection::ReadConnection(const std::string& uri, int flags, std::int32_t b
   db_.exec("PRAGMA query_only = 1");
 }
 
-std::optional<SessionInfo> ReadConnection::get_session(const std::string& session_id) {
+std::optional<SessionInfo> SqliteReadConnection::get_session(const std::string& session_id) {
   auto q = session_by_id_.use();
   q.bind(1, session_id);
   if (!q.step()) return std::nullopt;
   return session_from_row(q);
 }
 
-SessionPage ReadConnection::list_sessions(const SessionFilter& filter) {
+SessionPage SqliteReadConnection::list_sessions(const SessionFilter& filter) {
   if (filter.limit < 1 || filter.limit > kMaxPageSize)
     throw StorageError(Errc::invalid_argument,
                        "limit " + std::to_string(filter.limit) + " is outside 1 .. 1000");
@@ -165,14 +140,14 @@ SessionPage ReadConnection::list_sessions(const SessionFilter& filter) {
   return page;
 }
 
-std::optional<ReadConnection::SessionKey> ReadConnection::key_of(const std::string& session_id) {
+std::optional<SqliteReadConnection::SessionKey> SqliteReadConnection::key_of(const std::string& session_id) {
   auto q = key_of_.use();
   q.bind(1, session_id);
   if (!q.step()) return std::nullopt;
   return SessionKey{q.int64(0), static_cast<std::int32_t>(q.int64(1))};
 }
 
-ReadConnection::SessionKey ReadConnection::resolve(const std::string& session_id,
+SqliteReadConnection::SessionKey SqliteReadConnection::resolve(const std::string& session_id,
                                                    std::optional<std::int32_t> revision) {
   std::optional<SessionKey> key = key_of(session_id);
   if (!key) throw StorageError(Errc::not_found, "session " + session_id);
@@ -187,7 +162,7 @@ ReadConnection::SessionKey ReadConnection::resolve(const std::string& session_id
   return *key;
 }
 
-std::vector<SampleChunk> ReadConnection::read_samples(const std::string& session_id,
+std::vector<SampleChunk> SqliteReadConnection::read_samples(const std::string& session_id,
                                                       std::int64_t from_seq,
                                                       std::int64_t max_samples) {
   ReadTransaction snapshot(db_);
@@ -212,7 +187,7 @@ std::vector<SampleChunk> ReadConnection::read_samples(const std::string& session
   return chunks;
 }
 
-std::optional<std::int64_t> ReadConnection::last_sequence(const std::string& session_id) {
+std::optional<std::int64_t> SqliteReadConnection::last_sequence(const std::string& session_id) {
   ReadTransaction snapshot(db_);
   const std::optional<SessionKey> key = key_of(session_id);
   if (!key) throw StorageError(Errc::not_found, "session " + session_id);
@@ -222,7 +197,7 @@ std::optional<std::int64_t> ReadConnection::last_sequence(const std::string& ses
   return q.int64(0);
 }
 
-Trajectory ReadConnection::read_trajectory(const TrajectoryQuery& query) {
+Trajectory SqliteReadConnection::read_trajectory(const TrajectoryQuery& query) {
   if (query.max_points < 0)
     throw StorageError(Errc::invalid_argument, "max_points must not be negative");
   const std::int64_t from_t_us = query.from_t_us.value_or(std::numeric_limits<std::int64_t>::min());
@@ -250,7 +225,7 @@ Trajectory ReadConnection::read_trajectory(const TrajectoryQuery& query) {
   return out;
 }
 
-std::optional<Pose> ReadConnection::latest_pose(const std::string& session_id,
+std::optional<Pose> SqliteReadConnection::latest_pose(const std::string& session_id,
                                                 std::optional<std::int32_t> revision) {
   ReadTransaction snapshot(db_);
   const SessionKey key = resolve(session_id, revision);
@@ -260,7 +235,7 @@ std::optional<Pose> ReadConnection::latest_pose(const std::string& session_id,
   return decode_last_pose(q.blob(0));
 }
 
-std::vector<Step> ReadConnection::read_steps(const std::string& session_id,
+std::vector<Step> SqliteReadConnection::read_steps(const std::string& session_id,
                                              std::optional<std::int32_t> revision,
                                              std::optional<std::int64_t> from_t_us,
                                              std::optional<std::int64_t> to_t_us) {
@@ -282,7 +257,7 @@ std::vector<Step> ReadConnection::read_steps(const std::string& session_id,
   return steps;
 }
 
-std::vector<RevisionInfo> ReadConnection::list_revisions(const std::string& session_id) {
+std::vector<RevisionInfo> SqliteReadConnection::list_revisions(const std::string& session_id) {
   ReadTransaction snapshot(db_);
   const std::optional<SessionKey> key = key_of(session_id);
   if (!key) throw StorageError(Errc::not_found, "session " + session_id);
@@ -295,44 +270,22 @@ std::vector<RevisionInfo> ReadConnection::list_revisions(const std::string& sess
   return revisions;
 }
 
-std::optional<TokenInfo> ReadConnection::token_by_hash(std::string_view secret_sha256) {
+std::optional<TokenInfo> SqliteReadConnection::token_by_hash(std::string_view secret_sha256) {
   auto q = token_by_hash_.use();
   q.bind_blob(1, secret_sha256);
   if (!q.step()) return std::nullopt;
   return token_from_row(q);
 }
 
-std::vector<TokenInfo> ReadConnection::list_tokens() {
+std::vector<TokenInfo> SqliteReadConnection::list_tokens() {
   std::vector<TokenInfo> tokens;
   auto q = tokens_.use();
   while (q.step()) tokens.push_back(token_from_row(q));
   return tokens;
 }
 
-std::string ReadConnection::integrity_check() {
+std::string SqliteReadConnection::integrity_check() {
   return db_.query_text("PRAGMA integrity_check");
-}
-
-ReaderPool::ReaderPool(const std::string& uri, int flags, std::int32_t connections,
-                       std::int32_t busy_timeout_ms, const ReadLimits& limits) {
-  for (std::int32_t i = 0; i < connections; ++i)
-    idle_.push_back(std::make_unique<ReadConnection>(uri, flags, busy_timeout_ms, limits));
-}
-
-ReaderPool::Lease ReaderPool::lease() {
-  std::unique_lock lock(mutex_);
-  available_.wait(lock, [&] { return !idle_.empty(); });
-  std::unique_ptr<ReadConnection> connection = std::move(idle_.back());
-  idle_.pop_back();
-  return Lease(*this, std::move(connection));
-}
-
-void ReaderPool::give_back(std::unique_ptr<ReadConnection> connection) {
-  {
-    std::lock_guard lock(mutex_);
-    idle_.push_back(std::move(connection));
-  }
-  available_.notify_one();
 }
 
 }  // namespace pdr::storage::detail

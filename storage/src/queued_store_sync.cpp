@@ -5,7 +5,9 @@
 
 #include "pdr/storage/sha256.h"
 #include "random.h"
-#include "sqlite_store_impl.h"
+#include "pdr/storage/postgres_store.h"
+#include "pdr/storage/sqlite_store.h"
+#include "queued_store.h"
 
 namespace pdr::storage::detail {
 namespace {
@@ -22,7 +24,8 @@ std::int64_t now_unix_us() {
 
 }  // namespace
 
-void SqliteStoreImpl::run_blocking(const std::string& session_id, FlushScope flush,
+template <class Interface>
+void QueuedStore<Interface>::run_blocking(const std::string& session_id, FlushScope flush,
                                    bool ends_transaction, std::function<void(TaskContext&)> task) {
   if (writer_ && writer_->on_writer_thread())
     throw StorageError(Errc::internal, "blocking Store call from a commit callback");
@@ -49,11 +52,13 @@ void SqliteStoreImpl::run_blocking(const std::string& session_id, FlushScope flu
   throw StorageError(errc_of(ec), "transaction failed");
 }
 
-void SqliteStoreImpl::flush() {
+template <class Interface>
+void QueuedStore<Interface>::flush() {
   run_blocking("", FlushScope::all, true, [](TaskContext&) {});
 }
 
-bool SqliteStoreImpl::delete_session(const std::string& session_id) {
+template <class Interface>
+bool QueuedStore<Interface>::delete_session(const std::string& session_id) {
   bool existed = false;
   run_blocking(session_id, FlushScope::session, false, [&](TaskContext& context) {
     const std::optional<std::int64_t> pk = context.sql().session_pk(session_id);
@@ -64,7 +69,8 @@ bool SqliteStoreImpl::delete_session(const std::string& session_id) {
   return existed;
 }
 
-std::int32_t SqliteStoreImpl::create_revision(const std::string& session_id,
+template <class Interface>
+std::int32_t QueuedStore<Interface>::create_revision(const std::string& session_id,
                                               const std::string& estimator_mode,
                                               const std::string& settings_json) {
   std::int32_t revision = 0;
@@ -75,7 +81,8 @@ std::int32_t SqliteStoreImpl::create_revision(const std::string& session_id,
   return revision;
 }
 
-void SqliteStoreImpl::set_current_revision(const std::string& session_id,
+template <class Interface>
+void QueuedStore<Interface>::set_current_revision(const std::string& session_id,
                                            std::int32_t revision) {
   run_blocking(session_id, FlushScope::session, false, [&](TaskContext& context) {
     const std::int64_t pk = context.session_pk(session_id);
@@ -86,7 +93,8 @@ void SqliteStoreImpl::set_current_revision(const std::string& session_id,
   });
 }
 
-bool SqliteStoreImpl::delete_revision(const std::string& session_id, std::int32_t revision) {
+template <class Interface>
+bool QueuedStore<Interface>::delete_revision(const std::string& session_id, std::int32_t revision) {
   bool existed = false;
   run_blocking(session_id, FlushScope::session, false, [&](TaskContext& context) {
     const std::int64_t pk = context.session_pk(session_id);
@@ -99,7 +107,8 @@ bool SqliteStoreImpl::delete_revision(const std::string& session_id, std::int32_
   return existed;
 }
 
-RetentionReport SqliteStoreImpl::apply_retention(const RetentionPolicy& policy,
+template <class Interface>
+RetentionReport QueuedStore<Interface>::apply_retention(const RetentionPolicy& policy,
                                                  std::int64_t now_unix_us) {
   RetentionReport report;
   bool more = policy.session_max_age_days.has_value();
@@ -131,7 +140,8 @@ RetentionReport SqliteStoreImpl::apply_retention(const RetentionPolicy& policy,
   return report;
 }
 
-CreatedToken SqliteStoreImpl::create_token(const NewToken& token) {
+template <class Interface>
+CreatedToken QueuedStore<Interface>::create_token(const NewToken& token) {
   if (token.device_id && token.device_id->empty())
     throw StorageError(Errc::invalid_argument, "empty device id for a token");
   CreatedToken created;
@@ -147,7 +157,8 @@ CreatedToken SqliteStoreImpl::create_token(const NewToken& token) {
   return created;
 }
 
-bool SqliteStoreImpl::revoke_token(const std::string& token_id) {
+template <class Interface>
+bool QueuedStore<Interface>::revoke_token(const std::string& token_id) {
   bool revoked = false;
   run_blocking("", FlushScope::none, false, [&](TaskContext& context) {
     revoked = context.sql().revoke_token(token_id, now_unix_us());
@@ -155,12 +166,17 @@ bool SqliteStoreImpl::revoke_token(const std::string& token_id) {
   return revoked;
 }
 
-void SqliteStoreImpl::set_query_only(bool query_only) {
+template <class Interface>
+void QueuedStore<Interface>::set_query_only(bool query_only) {
   if (!writer_) throw StorageError(Errc::read_only, "store opened read-only");
   if (writer_->on_writer_thread())
     throw StorageError(Errc::internal, "blocking Store call from a commit callback");
   if (query_only) flush();  // what is queued before the switch still commits
   writer_->set_query_only(query_only);
 }
+
+
+template class QueuedStore<SqliteStore>;
+template class QueuedStore<PostgresStore>;
 
 }  // namespace pdr::storage::detail
