@@ -88,6 +88,36 @@ TEST_F(StoragePostgres, MigrationsApplyOnceAndANewerSchemaIsRefused) {
   }
 }
 
+TEST_F(StoragePostgres, InsertAndCopyStoreTheSameRows) {
+  // The conformance suite runs the default (COPY); the multi-row INSERT path must agree.
+  for (const BulkWrite mode : {BulkWrite::copy, BulkWrite::insert}) {
+    PostgresOptions o = fast_options();
+    o.bulk_write = mode;
+    o.max_chunk_samples = 30;
+    auto store = open_postgres_store(url_, o);
+    const std::string id = mode == BulkWrite::copy ? "copy" : "insert";
+    ASSERT_FALSE(committed([&](CommitCallback cb) {
+      return store->create_session(pdr::test::plain_session(id), cb);
+    }));
+    for (std::int64_t seq = 1; seq <= 40; ++seq)
+      ASSERT_FALSE(store->append_samples(id, seq, batch(seq), {}));
+    Pose pose;
+    pose.t_us = 7;
+    pose.p_nav_m = {1.0 / 3.0, 2.0, 3.0};
+    ASSERT_FALSE(store->append_poses(id, kLiveRevision, {pose}, {}));
+    store->flush();
+    std::vector<ImuSample> all;
+    for (const SampleChunk& chunk : store->read_samples(id, 0, 1'000'000))
+      all.insert(all.end(), chunk.samples.begin(), chunk.samples.end());
+    ASSERT_EQ(all.size(), 400u);
+    for (std::size_t i = 0; i < all.size(); ++i)
+      ASSERT_EQ(all[i].gyro_radps.z, sample_at(static_cast<std::int64_t>(i)).gyro_radps.z);
+    const auto latest = store->latest_pose(id);
+    ASSERT_TRUE(latest);
+    EXPECT_EQ(latest->p_nav_m.x, 1.0 / 3.0);
+  }
+}
+
 TEST_F(StoragePostgres, UnreachableDatabaseIsAnIoErrorAtOpen) {
   PostgresOptions o = fast_options();
   o.connect_timeout_s = 2;

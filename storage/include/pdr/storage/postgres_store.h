@@ -5,7 +5,7 @@
 //   (synchronous_commit as the server is configured; the default, on, also survives a crash
 //   of the database host);
 // - one writer connection per store commits many queued items per transaction; sample and
-//   pose chunks of one writer tick go in as one multi-row INSERT (or COPY, see BulkWrite);
+//   pose chunks of one writer tick go in as one binary COPY (or multi-row INSERT, BulkWrite);
 // - when the connection drops (database restart, network), the transaction's items fail
 //   with io_error (the server answers storage_unavailable and acknowledges nothing), new
 //   writes are refused for write_retry_ms, and the writer reconnects with backoff. A COMMIT
@@ -23,16 +23,18 @@
 
 namespace pdr::storage {
 
+/// How a writer tick's chunk rows go in. COPY was measured 1.3-2x faster than a multi-row
+/// INSERT here (tests/bench/storage_backends.sh; docs/scaling.md), hence the default.
 enum class BulkWrite {
-  insert,  ///< one multi-row INSERT per table per writer tick (default: measured faster here)
-  copy,    ///< COPY ... FROM STDIN (binary) per table per writer tick
+  copy,    ///< COPY ... FROM STDIN (binary) per table per writer tick (default)
+  insert,  ///< one multi-row INSERT per table per writer tick
 };
 
 struct PostgresOptions : BatchingOptions {
   std::int32_t connect_timeout_s = 5;        ///< libpq connect_timeout per attempt
   std::int32_t reconnect_min_ms = 100;       ///< first wait after a failed (re)connect
   std::int32_t reconnect_max_ms = 5000;      ///< backoff doubles up to this
-  BulkWrite bulk_write = BulkWrite::insert;
+  BulkWrite bulk_write = BulkWrite::copy;
 };
 
 /// A session's lease as the database sees it (its clock decides expiry).
