@@ -16,7 +16,7 @@ enum class Errc {
   read_only,         ///< database opened read-only, read-only file/dir/mount, or query_only
   corrupt,           ///< not a database, damaged pages or an undecodable chunk
   busy,              ///< another process held the write lock longer than busy_timeout
-  io_error,          ///< the OS failed a read/write/open
+  io_error,          ///< the OS failed a read/write/open, or the database connection was lost
   not_found,         ///< unknown session, revision or token
   conflict,          ///< id already exists, or the revision is the current one
   sequence_gap,      ///< batch sequence number > last stored + 1 (the stream would have a hole)
