@@ -27,6 +27,7 @@ add_library(pdr_storage
   src/pg_writer_sql.cpp
   src/pg_reader.cpp
   src/pg_leases.cpp
+  src/database_url.cpp
   src/pg_store.cpp
 )
 add_library(pdr::storage ALIAS pdr_storage)

@@ -108,12 +108,12 @@ auto naming_file(const std::filesystem::path& file, F&& open) {
 
 }  // namespace
 
-SqliteStoreImpl::SqliteStoreImpl(const std::filesystem::path& data_dir,
-                                 const SqliteOptions& options)
-    : QueuedStore<SqliteStore>(options), path_(data_dir / kDatabaseFile), options_(options) {
+SqliteStoreImpl::SqliteStoreImpl(const std::filesystem::path& file, const SqliteOptions& options)
+    : QueuedStore<SqliteStore>(options), path_(file), options_(options) {
   validate_sqlite(options_);
   std::error_code ignored;
-  std::filesystem::create_directories(data_dir, ignored);  // a read-only dir may exist already
+  // A read-only folder may exist already; "" is the working directory.
+  if (!path_.parent_path().empty()) std::filesystem::create_directories(path_.parent_path(), ignored);
   if (options_.exclusive_process && !options_.read_only && writable(path_)) {  // read-only: no writer to exclude
     std::filesystem::path lock_file = path_;
     lock_file += ".lock";
@@ -144,7 +144,14 @@ std::string SqliteStoreImpl::integrity_check() const {
 
 std::unique_ptr<SqliteStore> open_sqlite_store(const std::filesystem::path& data_dir,
                                                const SqliteOptions& options) {
-  return std::make_unique<detail::SqliteStoreImpl>(data_dir, options);
+  return std::make_unique<detail::SqliteStoreImpl>(data_dir / detail::kDatabaseFile, options);
+}
+
+std::unique_ptr<SqliteStore> open_sqlite_file(const std::filesystem::path& file,
+                                              const SqliteOptions& options) {
+  if (file.empty() || file.filename().empty())
+    throw StorageError(Errc::invalid_argument, "empty SQLite database file name");
+  return std::make_unique<detail::SqliteStoreImpl>(file, options);
 }
 
 std::int32_t sqlite_schema_version() { return detail::latest_schema_version(); }

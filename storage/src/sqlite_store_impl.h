@@ -13,7 +13,7 @@ namespace pdr::storage::detail {
 
 class SqliteStoreImpl final : public QueuedStore<SqliteStore> {
  public:
-  SqliteStoreImpl(const std::filesystem::path& data_dir, const SqliteOptions& options);
+  SqliteStoreImpl(const std::filesystem::path& file, const SqliteOptions& options);
   /// Closes the file before lock_ goes: the next holder never sees it still open.
   ~SqliteStoreImpl() override { close(); }
 

@@ -30,8 +30,8 @@ enum class Durability {
 
 struct SqliteOptions : BatchingOptions {
   bool read_only = false;          ///< open SQLITE_OPEN_READONLY: reads only, writes refused
-  /// Hold DIR/pdr.sqlite3.lock exclusively (the serving process): a second store with this set
-  /// on the same directory fails to open with busy. Tools that only add a token leave it off.
+  /// Hold FILE.lock (DIR/pdr.sqlite3.lock) exclusively (the serving process): a second store with
+  /// this set on the same file fails to open with busy. Tools that only add a token leave it off.
   bool exclusive_process = false;
   Durability durability = Durability::process_crash;
   std::int32_t busy_timeout_ms = 5000;   ///< wait this long for another process's lock
@@ -43,7 +43,7 @@ struct SqliteOptions : BatchingOptions {
 /// everything queued, so every callback has run when the destructor returns.
 class SqliteStore : public Store {
  public:
-  /// The database file inside data_dir.
+  /// The database file (`<data_dir>/pdr.sqlite3` unless opened with open_sqlite_file).
   virtual std::filesystem::path path() const = 0;
   /// Maintenance switch on the write connection (PRAGMA query_only): writes then fail with
   /// read_only exactly as on a read-only mount. Also how tests reach that path as root.
@@ -58,6 +58,10 @@ class SqliteStore : public Store {
 /// needed but the file is read-only), io_error, invalid_argument (bad options).
 std::unique_ptr<SqliteStore> open_sqlite_store(const std::filesystem::path& data_dir,
                                                const SqliteOptions& options = {});
+/// The same for a database file of any name (`--database sqlite:PATH`); its folder is created
+/// if needed.
+std::unique_ptr<SqliteStore> open_sqlite_file(const std::filesystem::path& file,
+                                              const SqliteOptions& options = {});
 
 /// The schema version this build writes (migrations 1..N).
 std::int32_t sqlite_schema_version();
