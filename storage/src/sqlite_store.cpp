@@ -40,7 +40,7 @@ void validate_sqlite(const SqliteOptions& o) {
 /// Whether this process may write the file and create the -wal/-shm files beside it.
 /// access() also answers EROFS for a read-only mount, even as root.
 bool writable(const std::filesystem::path& file) {
-  const std::filesystem::path dir = file.parent_path();
+  const std::filesystem::path dir = file.has_parent_path() ? file.parent_path() : ".";  // bare name
   if (::access(dir.c_str(), W_OK) != 0) return false;
   return !std::filesystem::exists(file) || ::access(file.c_str(), W_OK) == 0;
 }

@@ -48,5 +48,22 @@ TEST(StorageDatabaseUrl, SqliteFileOfAnyNameOpensAndKeepsData) {
   EXPECT_TRUE(open_store(url)->get_session("s1"));
 }
 
+TEST(StorageDatabaseUrl, ABareFileNameOpensInTheWorkingDirectory) {
+  // `--database sqlite:fleet.db`: the file's folder is "" (the working directory), which must
+  // open writable like any other folder, not fall back to a read-only open of a missing file.
+  pdr::test::TempDir dir;
+  const std::filesystem::path before = std::filesystem::current_path();
+  std::filesystem::current_path(dir.path());
+  {
+    auto store = open_store(parse_database_url("sqlite:fleet.db"));
+    EXPECT_TRUE(store->stats().writable) << store->stats().write_error;
+    EXPECT_FALSE(pdr::test::committed([&](CommitCallback cb) {
+      return store->create_session(pdr::test::plain_session("s1"), cb);
+    }));
+  }
+  std::filesystem::current_path(before);
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "fleet.db"));
+}
+
 }  // namespace
 }  // namespace pdr::storage
