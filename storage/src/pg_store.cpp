@@ -39,6 +39,10 @@ class PostgresStoreImpl final : public QueuedStore<PostgresStore> {
     start(std::move(readers), std::make_unique<PgWriterSql>(std::move(writer), options_));
   }
 
+  /// Drains the writer while leases_ still exists: callbacks that run during the drain may
+  /// still call any member.
+  ~PostgresStoreImpl() override { close(); }
+
   std::string url() const override { return pg::redact(url_); }
 
   LeaseState acquire_lease(const std::string& session_id, const std::string& owner,
