@@ -1,5 +1,5 @@
 # pdr-server image: build on debian:bookworm, run on debian:bookworm-slim with only the runtime
-# libraries. Build from the repository root:
+# libraries (SQLite, and libpq for the PostgreSQL store). Build from the repository root:
 #   podman build --format docker -t localhost/pdr-server -f deploy/Dockerfile .
 # (--format docker keeps the HEALTHCHECK; Docker needs no flag.)
 
@@ -7,7 +7,7 @@ FROM debian:bookworm AS build
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
       build-essential cmake ninja-build pkg-config \
-      libboost1.81-dev nlohmann-json3-dev libeigen3-dev libsqlite3-dev zlib1g-dev \
+      libboost1.81-dev nlohmann-json3-dev libeigen3-dev libsqlite3-dev libpq-dev zlib1g-dev \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 # Only what the three release targets need, so that edits to tests/docs keep the layer cache.
@@ -33,7 +33,7 @@ FROM debian:bookworm-slim
 # tini is PID 1: it forwards SIGTERM to pdr-server (graceful shutdown) and reaps zombies, so
 # the image stops cleanly without `--init`.
 RUN apt-get update \
- && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends libsqlite3-0 tini \
+ && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends libsqlite3-0 libpq5 tini \
  && rm -rf /var/lib/apt/lists/* \
  && groupadd --system --gid 10001 pdr \
  && useradd --system --uid 10001 --gid pdr --home-dir /var/lib/pdr --shell /usr/sbin/nologin pdr \
