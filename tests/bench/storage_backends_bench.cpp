@@ -22,6 +22,7 @@
 #include "pdr/storage/postgres_store.h"
 #include "pdr/storage/sqlite_store.h"
 #include "postgres_server.h"
+#include "storage_bench_data.h"
 #include "temp_dir.h"
 
 namespace {
@@ -30,29 +31,9 @@ using namespace pdr;
 using namespace pdr::storage;
 using Clock = std::chrono::steady_clock;
 
-constexpr int kSamplesPerBatch = 10;
-
-std::vector<ImuSample> make_batch(std::int64_t seq) {
-  std::vector<ImuSample> batch(kSamplesPerBatch);
-  for (int i = 0; i < kSamplesPerBatch; ++i) {
-    const std::int64_t n = seq * kSamplesPerBatch + i;
-    const double x = static_cast<double>(n);
-    batch[i].t_us = n * 10'000;
-    batch[i].accel_mps2 = {std::sin(0.01 * x), std::cos(0.01 * x), 9.81};
-    batch[i].gyro_radps = {1e-3, -2e-3, 0.5 * std::sin(0.02 * x)};
-  }
-  return batch;
-}
-
-Pose make_pose(std::int64_t i) {
-  const double x = static_cast<double>(i);
-  Pose p;
-  p.t_us = i * 100'000;
-  p.p_nav_m = {0.01 * x * std::cos(1e-3 * x), 0.01 * x * std::sin(1e-3 * x), 0.0};
-  p.v_nav_mps = {1.0, 0.1, 0.0};
-  p.q_nav_from_body = {std::cos(5e-4 * x), 0.0, 0.0, std::sin(5e-4 * x)};
-  return p;
-}
+using bench::kSamplesPerBatch;
+using bench::make_batch;
+using bench::make_pose;
 
 /// One PostgreSQL server for the whole benchmark binary, fsync on.
 pdr::test::PostgresServer& server() {
