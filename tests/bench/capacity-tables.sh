@@ -35,27 +35,18 @@ render_block() {  # render_block NAME: the markdown of one block, from $results_
   awk -F '\t' -v block="$1" -f "$renderer" "${files[@]}"
 }
 
-# replace FILE NAME CONTENT: the lines between <!-- capacity:NAME:begin/end --> become CONTENT's.
-replace() {
-  local file=$1 begin="<!-- capacity:$2:begin -->" end="<!-- capacity:$2:end -->" content=$3
-  grep -qxF "$begin" "$file" && grep -qxF "$end" "$file" ||
-    { echo "capacity-tables: $file has no $begin / $end markers" >&2; exit 1; }
-  awk -v begin="$begin" -v end="$end" -v content="$content" '
-    $0 == begin { print; while ((getline line < content) > 0) print line; skip = 1; next }
-    $0 == end { skip = 0 }
-    !skip' "$file" >"$file.new"
-  mv "$file.new" "$file"
-}
+# The blocks between <!-- capacity:NAME:begin/end --> are rewritten by replace_block.
+source "$source_dir/tests/docs/marked-blocks.sh"
 
 rewrite() {  # rewrite DIR: the blocks of DIR/README.md and DIR/docs/performance.md
   local block
   for block in $readme_blocks; do
     render_block "$block" >"$work/$block.md"
-    replace "$1/README.md" "$block" "$work/$block.md"
+    replace_block "$1/README.md" "capacity:$block" "$work/$block.md"
   done
   for block in $performance_blocks; do
     render_block "$block" >"$work/$block.md"
-    replace "$1/docs/performance.md" "$block" "$work/$block.md"
+    replace_block "$1/docs/performance.md" "capacity:$block" "$work/$block.md"
   done
 }
 

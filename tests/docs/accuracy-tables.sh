@@ -112,24 +112,14 @@ awk -F ' *[|] *' 'NR > 2 {
   }' "$work/handheld.md" >> "$work/summary.md"
 
 # --- the marked blocks -------------------------------------------------------------------------
-# replace FILE NAME CONTENT: the lines between <!-- NAME:begin --> and <!-- NAME:end --> become
-# CONTENT's (markers kept); fails if FILE lacks either marker.
-replace() {
-  local file=$1 name=$2 content=$3
-  grep -qxF "<!-- $name:begin -->" "$file" && grep -qxF "<!-- $name:end -->" "$file" ||
-    { echo "accuracy-tables: $file has no <!-- $name:begin/end --> markers" >&2; exit 1; }
-  awk -v begin="<!-- $name:begin -->" -v end="<!-- $name:end -->" -v content="$content" '
-    $0 == begin { print; while ((getline line < content) > 0) print line; skip = 1; next }
-    $0 == end { skip = 0 }
-    !skip' "$file" > "$file.new"
-  mv "$file.new" "$file"
-}
+# The marked blocks are rewritten by replace_block (tests/docs/marked-blocks.sh).
+source "$source_dir/tests/docs/marked-blocks.sh"
 
 rewrite() {  # rewrite DIR: the marked blocks of DIR/docs/accuracy.md and DIR/README.md
-  replace "$1/docs/accuracy.md" pdr-eval:foot "$work/foot.md"
-  replace "$1/docs/accuracy.md" pdr-track:handheld "$work/handheld.md"
-  replace "$1/docs/accuracy.md" pdr-eval:phones "$work/phones.md"
-  replace "$1/README.md" pdr-eval:summary "$work/summary.md"
+  replace_block "$1/docs/accuracy.md" pdr-eval:foot "$work/foot.md"
+  replace_block "$1/docs/accuracy.md" pdr-track:handheld "$work/handheld.md"
+  replace_block "$1/docs/accuracy.md" pdr-eval:phones "$work/phones.md"
+  replace_block "$1/README.md" pdr-eval:summary "$work/summary.md"
 }
 
 case $action in
